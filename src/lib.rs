@@ -4,6 +4,8 @@
 //! paper's designs.
 #![forbid(unsafe_code)]
 
+pub mod cli;
+
 pub use iandi_designs as designs;
 pub use iandi_expr as expr;
 pub use iandi_runtime as runtime;

@@ -1,4 +1,215 @@
-//! The `iandi` command line (see issue #4).
-fn main() {
-    println!("iandi: command line under construction");
+//! The `iandi` command line: list, derive, simulate, sweep and reproduce the
+//! paper's examples.
+//!
+//! Exit codes: 0 success, 2 usage error (unknown design/scenario, bad number),
+//! 3 simulation failure (a diverging or invalid run), 4 I/O or other failure.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+use clap::{Parser, Subcommand};
+use iandi::cli;
+
+#[derive(Parser)]
+#[command(
+    name = "iandi",
+    version,
+    about = "Adaptive control by Immersion and Invariance: derive, simulate, sweep and reproduce the paper's examples"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// List the designs (examples) and their scenarios.
+    List,
+    /// Print the derivation of a design: β, ∂β/∂x, w, ż, ζ, u.
+    Derive {
+        /// Example name (see `iandi list`).
+        design: String,
+        /// Print LaTeX instead of plain text.
+        #[arg(long, conflicts_with = "json")]
+        latex: bool,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Simulate one scenario of an example.
+    Simulate {
+        /// Example name (see `iandi list`).
+        design: String,
+        /// Scenario name (default: the example's first).
+        #[arg(long)]
+        scenario: Option<String>,
+        /// Final time in seconds.
+        #[arg(long, value_parser = cli::positive_f64)]
+        t_end: Option<f64>,
+        /// Relative tolerance of the adaptive integrator.
+        #[arg(long, value_parser = cli::positive_f64)]
+        rtol: Option<f64>,
+        /// Write the recording as CSV.
+        #[arg(long)]
+        csv: Option<PathBuf>,
+        /// Write a figure of every channel (PNG or SVG by extension).
+        #[arg(long)]
+        plot: Option<PathBuf>,
+    },
+    /// Monte-Carlo sweep of an example, in parallel.
+    Sweep {
+        /// Example name (see `iandi list`).
+        design: String,
+        /// Number of runs.
+        #[arg(long, value_parser = cli::positive_usize)]
+        runs: usize,
+        /// Seed of the deterministic random draws.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Write per-run results as CSV.
+        #[arg(long)]
+        csv: Option<PathBuf>,
+        /// Hide the progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Reproduce every paper example: figures and a Markdown summary of claims.
+    Reproduce {
+        /// Output directory.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+        /// Only these examples (default: all).
+        #[arg(long)]
+        only: Vec<String>,
+    },
+}
+
+fn main() -> ExitCode {
+    let args = Cli::parse();
+    let result = match args.command {
+        Command::List => {
+            print!("{}", cli::list_text());
+            Ok(())
+        }
+        Command::Derive { design, latex, json } => cli::find(&design).map(|ex| {
+            let format = if json {
+                cli::DeriveFormat::Json
+            } else if latex {
+                cli::DeriveFormat::Latex
+            } else {
+                cli::DeriveFormat::Text
+            };
+            print!("{}", cli::derive_text(ex, format));
+        }),
+        Command::Simulate {
+            design,
+            scenario,
+            t_end,
+            rtol,
+            csv,
+            plot,
+        } => simulate(&design, scenario.as_deref(), t_end, rtol, csv, plot),
+        Command::Sweep {
+            design,
+            runs,
+            seed,
+            csv,
+            quiet,
+        } => sweep(&design, runs, seed, csv.as_deref(), !quiet),
+        Command::Reproduce { out, only } => reproduce(&out, &only),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("iandi: {e}");
+            ExitCode::from(e.exit_code())
+        }
+    }
+}
+
+fn simulate(
+    design: &str,
+    scenario: Option<&str>,
+    t_end: Option<f64>,
+    rtol: Option<f64>,
+    csv: Option<PathBuf>,
+    plot: Option<PathBuf>,
+) -> Result<(), cli::CliError> {
+    let ex = cli::find(design)?;
+    let scenario = cli::find_scenario(ex, scenario)?;
+    let opts = iandi::designs::registry::RunOptions { t_end, rtol };
+    let start = Instant::now();
+    let rec = ex
+        .simulate(scenario, &opts)
+        .map_err(|e| cli::CliError::Simulation(format!("{} / {scenario}: {e}", ex.name())))?;
+    let wall = start.elapsed();
+    print!("{}", cli::recording_summary(&rec));
+    println!(
+        "simulated {} / {scenario} in {:.3} ms",
+        ex.name(),
+        wall.as_secs_f64() * 1e3
+    );
+    if let Some(path) = csv {
+        rec.write_csv(&path)
+            .map_err(|e| cli::CliError::Io(format!("{}: {e}", path.display())))?;
+        println!("wrote {}", path.display());
+    }
+    if let Some(path) = plot {
+        cli::plot_recording(&rec, &format!("{} / {scenario}", ex.title()), &path)?;
+        println!("wrote {}", path.display());
+    }
+    Ok(())
+}
+
+fn sweep(
+    design: &str,
+    runs: usize,
+    seed: u64,
+    csv: Option<&Path>,
+    progress: bool,
+) -> Result<(), cli::CliError> {
+    let ex = cli::find(design)?;
+    let start = Instant::now();
+    let out = match ex.sweep(runs, seed, progress) {
+        None => {
+            return Err(cli::CliError::Usage(format!(
+                "example `{}` has no sweep; examples with sweeps: {}",
+                ex.name(),
+                cli::names_with_sweep().join(", ")
+            )))
+        }
+        Some(r) => r.map_err(|e| cli::CliError::Simulation(format!("{}: {e}", ex.name())))?,
+    };
+    let wall = start.elapsed().as_secs_f64();
+    print!("{}", cli::sweep_summary(&out));
+    println!(
+        "{runs} runs in {:.3} s ({:.0} runs/s on {} threads)",
+        wall,
+        runs as f64 / wall,
+        rayon::current_num_threads()
+    );
+    if let Some(path) = csv {
+        std::fs::write(path, cli::sweep_csv(&out))
+            .map_err(|e| cli::CliError::Io(format!("{}: {e}", path.display())))?;
+        println!("wrote {}", path.display());
+    }
+    Ok(())
+}
+
+fn reproduce(out: &Path, only: &[String]) -> Result<(), cli::CliError> {
+    let report = cli::reproduce_all(out, only, true)?;
+    println!("{}", report.summary_path.display());
+    if report.failed_claims > 0 || !report.errors.is_empty() {
+        eprintln!(
+            "iandi: {} claim(s) not reproduced, {} example(s) failed; see {}",
+            report.failed_claims,
+            report.errors.len(),
+            report.summary_path.display()
+        );
+    }
+    if !report.errors.is_empty() {
+        return Err(cli::CliError::Simulation(report.errors.join("; ")));
+    }
+    Ok(())
 }

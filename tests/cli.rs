@@ -1,0 +1,123 @@
+//! End-to-end tests of the `iandi` binary: what a user types, what they get back.
+
+use std::process::Command;
+
+fn iandi(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_iandi"))
+        .args(args)
+        .output()
+        .expect("run iandi");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn names() -> Vec<&'static str> {
+    iandi::designs::examples().iter().map(|e| e.name()).collect()
+}
+
+#[test]
+fn list_names_every_example_and_scenario() {
+    let (code, out, _) = iandi(&["list"]);
+    assert_eq!(code, 0);
+    for ex in iandi::designs::examples() {
+        assert!(out.contains(ex.name()), "{out}");
+        for sc in ex.scenarios() {
+            assert!(out.contains(sc.name), "missing scenario {}: {out}", sc.name);
+        }
+    }
+}
+
+#[test]
+fn unknown_design_is_a_usage_error_listing_valid_ones() {
+    let (code, _, err) = iandi(&["derive", "no-such-design"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("unknown design `no-such-design`"), "{err}");
+    for n in names() {
+        assert!(err.contains(n), "{err}");
+    }
+}
+
+#[test]
+fn unknown_scenario_lists_valid_ones() {
+    let Some(ex) = iandi::designs::examples().into_iter().next() else {
+        return;
+    };
+    let (code, _, err) = iandi(&["simulate", ex.name(), "--scenario", "nope"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("unknown scenario `nope`"), "{err}");
+    for sc in ex.scenarios() {
+        assert!(err.contains(sc.name), "{err}");
+    }
+}
+
+#[test]
+fn invalid_numbers_name_the_flag() {
+    let (code, _, err) = iandi(&["simulate", "wing-rock", "--rtol", "-1"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--rtol"), "{err}");
+    let (code, _, err) = iandi(&["simulate", "wing-rock", "--t-end", "abc"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--t-end"), "{err}");
+    let (code, _, err) = iandi(&["sweep", "wing-rock", "--runs", "0"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--runs"), "{err}");
+}
+
+#[test]
+fn derive_prints_text_latex_and_json() {
+    for ex in iandi::designs::examples() {
+        let (code, text, err) = iandi(&["derive", ex.name()]);
+        assert_eq!(code, 0, "{err}");
+        for d in ex.derivations() {
+            assert!(text.contains(d.name), "{text}");
+            for law in d.laws {
+                assert!(text.contains(law.text), "{} missing in {text}", law.name);
+            }
+        }
+        let (code, latex, _) = iandi(&["derive", ex.name(), "--latex"]);
+        assert_eq!(code, 0);
+        for d in ex.derivations() {
+            for law in d.laws {
+                assert!(latex.contains(law.latex));
+            }
+        }
+        let (code, json, _) = iandi(&["derive", ex.name(), "--json"]);
+        assert_eq!(code, 0);
+        let v: serde_json::Value = serde_json::from_str(&json).expect("valid JSON");
+        assert_eq!(v["example"], ex.name());
+        assert_eq!(
+            v["designs"].as_array().map(|a| a.len()),
+            Some(ex.derivations().len())
+        );
+    }
+}
+
+#[test]
+fn simulate_writes_csv_and_plot() {
+    let Some(ex) = iandi::designs::examples().into_iter().next() else {
+        return;
+    };
+    let dir = std::env::temp_dir().join(format!("iandi-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("run.csv");
+    let png = dir.join("run.png");
+    let (code, out, err) = iandi(&[
+        "simulate",
+        ex.name(),
+        "--csv",
+        csv.to_str().unwrap(),
+        "--plot",
+        png.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{out}\n{err}");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let header = text.lines().next().unwrap();
+    assert!(header.starts_with('t'), "{header}");
+    assert!(text.lines().count() > 10);
+    let bytes = std::fs::read(&png).unwrap();
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+    let _ = std::fs::remove_dir_all(&dir);
+}
