@@ -1,11 +1,39 @@
 //! What iandi's generated controllers run on (see issue #4).
 //!
+//! - [`system`]: the [`State`] / [`OdeSystem`] seam.
+//! - [`integrate`]: [`Rk4`], [`Dopri5`] (Butcher tableaus in [`tableau`]),
+//!   drivers [`solve`] and [`solve_dense`].
+//! - [`hybrid`]: events that stop the integrator exactly ([`Hybrid`],
+//!   [`simulate`], [`Schedule`], [`Periodic`], [`Scheduled`], [`Zoh`]).
+//! - [`record`]: [`Recording`] with named channels and CSV export;
+//!   [`metrics`]: settling time, overshoot, IAE, ISE, peak, final error.
+//!
 //! Generated code (from [`design!`]) names only paths re-exported here.
 #![forbid(unsafe_code)]
+#![warn(missing_docs)]
 
 pub mod design;
+pub mod error;
+pub mod hybrid;
+pub mod integrate;
+pub mod metrics;
+pub mod record;
 pub mod system;
+pub mod tableau;
 
+#[allow(unused_imports)]
 pub use design::*;
+pub use error::{SimError, Stats};
+pub use hybrid::{
+    simulate, simulate_dense, Controlled, Hybrid, Periodic, Schedule, Scheduled, Zoh,
+    MAX_EVENTS_PER_INSTANT,
+};
 pub use iandi_macros::design;
+pub use integrate::{
+    solve, solve_dense, Dopri5, Dopri5Stepper, Method, Output, Rk4, Rk4Stepper, Solution, Stepper,
+    DEFAULT_MAX_STEPS,
+};
+pub use metrics::MetricError;
+pub use record::{RecordError, Recording};
 pub use system::{OdeSystem, State};
+pub use tableau::ButcherTableau;

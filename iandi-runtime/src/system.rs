@@ -49,6 +49,19 @@ pub trait OdeSystem {
     type State: State;
     /// Evaluates `dx = f(t, x)`.
     fn rhs(&self, t: f64, x: &Self::State, dx: &mut Self::State);
+
+    /// Called by every driver at the initial state and after every accepted
+    /// step; an `Err(message)` stops the simulation with
+    /// [`SimError::Plant`](crate::SimError::Plant) at that time.
+    ///
+    /// Plants use it to report conditions the equations cannot express, e.g.
+    /// a robot arm whose Jacobian became near-singular. The default accepts
+    /// every state (and compiles to nothing).
+    #[inline(always)]
+    fn check(&self, t: f64, x: &Self::State) -> Result<(), String> {
+        let _ = (t, x);
+        Ok(())
+    }
 }
 
 impl<S: OdeSystem + ?Sized> OdeSystem for &S {
@@ -56,5 +69,9 @@ impl<S: OdeSystem + ?Sized> OdeSystem for &S {
     #[inline(always)]
     fn rhs(&self, t: f64, x: &Self::State, dx: &mut Self::State) {
         (**self).rhs(t, x, dx)
+    }
+    #[inline(always)]
+    fn check(&self, t: f64, x: &Self::State) -> Result<(), String> {
+        (**self).check(t, x)
     }
 }
