@@ -1,0 +1,497 @@
+"""Peer benchmarks for issue #8: check every peer agrees, then time them.
+
+Run through ./run.sh (which creates the virtual environment).  Stages:
+  1. derive the closed loops (closed_loops.py) and check the paper's identities numerically
+  2. CasADi SX -> C (CodeGenerator), compiled with gcc -O3 -march=native
+  3. agreement of every peer with a 40-digit evaluation of the SymPy rhs at random points
+  4. reference_rhs.json (fixed points, inputs and outputs, full precision) for the Rust side
+  5. timings: generated C in harness.c, Python-level rhs evals, CasADi cvodes, SciPy solve_ivp
+  6. results.json (measurement record)
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import json
+import os
+import platform
+import statistics
+import subprocess
+import sys
+import time
+import timeit
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+import scipy
+import sympy as sp
+from scipy.integrate import solve_ivp
+
+import closed_loops as cl
+
+HERE = Path(__file__).resolve().parent
+BUILD = HERE / "build"
+CFLAGS = ["-O3", "-march=native"]
+TOL = 1e-12
+
+
+def log(*a):
+    print(*a, flush=True)
+
+
+def stats(xs):
+    xs = sorted(float(x) for x in xs)
+    q = statistics.quantiles(xs, n=4) if len(xs) >= 4 else [xs[0], statistics.median(xs), xs[-1]]
+    return {
+        "n": len(xs),
+        "median": statistics.median(xs),
+        "min": xs[0],
+        "max": xs[-1],
+        "q1": q[0],
+        "q3": q[2],
+        "iqr_rel": (q[2] - q[0]) / statistics.median(xs) if statistics.median(xs) else None,
+    }
+
+
+def machine():
+    cpu = "unknown"
+    with open("/proc/cpuinfo") as f:
+        for line in f:
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    gcc = subprocess.run(["gcc", "--version"], capture_output=True, text=True).stdout.splitlines()[0]
+    return {
+        "date_utc": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+        "cpu": cpu,
+        "nproc": os.cpu_count(),
+        "loadavg_at_start": os.getloadavg(),
+        "kernel": platform.release(),
+        "python": platform.python_version(),
+        "gcc": gcc,
+        "cflags": CFLAGS,
+        "versions": {"casadi": ca.__version__, "numpy": np.__version__, "scipy": scipy.__version__, "sympy": sp.__version__},
+    }
+
+
+# ------------------------------------------------------------------- stage 1
+def check_identities(wr, bo, rng):
+    """Numeric checks of the paper's claims on the derived laws (before anything is timed)."""
+    out = {}
+    # Wing rock: zdot = -gamma psi psi^T z (24), zeta_dot_true - zeta_dot_computable = -delta2 psi^T z (23).
+    x1, x2, x3 = wr["x"][:3]
+    th, theta = wr["th"], wr["theta"]
+    p = dict(zip(wr["p"][5:], cl.WING_P[5:]))  # gains only; theta stays symbolic
+    gamma = p[sp.Symbol("gamma", positive=True)]
+    u = wr["u_sym"]
+    beta = sp.Matrix(wr["beta"])
+    X = sp.Matrix([x1, x2, x3])
+    w = sp.Matrix(wr["w"])
+    zdot_expr = w + beta.jacobian(X) * wr["plant"](sp.Matrix(theta), u)
+    zeta = wr["zeta"]
+    zeta_dot_true = (sp.Matrix([[sp.diff(zeta, xi) for xi in X]]) * wr["plant"](sp.Matrix(theta), u))[0] + sum(
+        sp.diff(zeta, t) * wi for t, wi in zip(th, w)
+    )
+    rem = zeta_dot_true - wr["zeta_dot_computable"]
+    f_zdot = sp.lambdify([wr["x"], theta, u], list(zdot_expr.xreplace(p)))
+    f_rem = sp.lambdify([wr["x"], theta, u], rem.xreplace(p))
+    f_psi = sp.lambdify([wr["x"]], wr["psi"])
+    f_beta = sp.lambdify([wr["x"]], [b.xreplace(p) for b in wr["beta"]])
+    f_d2 = sp.lambdify([wr["x"]], wr["delta2"].xreplace(p))
+    e24 = e23 = 0.0
+    for _ in range(50):
+        xv = cl.wing_rock_points(rng, 1)[0]
+        tv = rng.uniform(-20, 20, 5)
+        uv = rng.uniform(-5, 5)
+        psi = np.array(f_psi(xv), dtype=float)
+        z = xv[3:] - tv + np.array(f_beta(xv), dtype=float)
+        want = -gamma * psi * (psi @ z)
+        got = np.array(f_zdot(xv, tv, uv), dtype=float)
+        e24 = max(e24, np.max(np.abs(got - want)) / max(1.0, np.max(np.abs(want))))
+        want23 = -f_d2(xv) * (psi @ z)
+        e23 = max(e23, abs(f_rem(xv, tv, uv) - want23) / max(1.0, abs(want23)))
+    out["wing_rock_eq24_zdot_max_rel_err"] = e24
+    out["wing_rock_eq23_remainder_max_rel_err"] = e23
+    assert e24 < 1e-10 and e23 < 1e-10, out
+
+    # Boost: zdot = [[0, -l1 u / C], [1/L, -l2 u / C]] z  (37)
+    E, ystar, L, C, R, l1, l2, eps = cl.BOOST_P
+    f = cl.boost_numpy()
+    e37 = 0.0
+    for _ in range(50):
+        il, y, h1, h2 = cl.boost_points(rng, 1)[0]
+        Et = rng.uniform(5, 15)
+        fb = cl.boost_numpy([Et, ystar, L, C, R, l1, l2, eps])
+        dx = fb(0, [il, y, h1, h2])
+        u = min(max((h1 + l1 * y) / ystar, eps), 1.0)
+        z = np.array([h1 - Et + l1 * y, h2 - il + l2 * y])
+        zdot = np.array([dx[2] - 0.0 + l1 * dx[1], dx[3] - dx[0] + l2 * dx[1]])
+        want = np.array([[0, -l1 * u / C], [1 / L, -l2 * u / C]]) @ z
+        e37 = max(e37, np.max(np.abs(zdot - want)) / max(1.0, np.max(np.abs(want))))
+    out["boost_eq37_zdot_max_rel_err"] = e37
+    assert e37 < 1e-10, out
+    _ = f
+
+    # Uncontrolled wing rock (u = 0) from x1(0) = 0.4 settles on a limit cycle ~0.6 rad (DESIGN section 4).
+    t1, t2, t3, t4, t5 = cl.WING_THETA
+    tau = cl.WING_GAINS["tau"]
+
+    def open_loop(t, s):
+        a, b, c = s
+        return [b, c + t1 + t2 * a + t3 * b + t4 * abs(a) * b + t5 * abs(b) * b, -c / tau]
+
+    sol = solve_ivp(open_loop, (0, 200), [0.4, 0, 0], rtol=1e-9, atol=1e-12, dense_output=True)
+    tt = np.linspace(150, 200, 20001)
+    out["uncontrolled_limit_cycle_amplitude_rad"] = float(np.max(np.abs(sol.sol(tt)[0])))
+    log("identities:", out)
+    return out
+
+
+# ------------------------------------------------------------------- stage 2
+def build_variants(wr, bo):
+    v = {
+        "wing_rock": {
+            "sympy_sx_const": cl.casadi_from_sympy(wr, "wr_sympy_const", cl.WING_P),
+            "sympy_sx_param": cl.casadi_from_sympy(wr, "wr_sympy_param"),
+            "casadi_ad_const": cl.wing_rock_casadi_ad("wr_ad_const", cl.WING_P),
+            "casadi_ad_param": cl.wing_rock_casadi_ad("wr_ad_param"),
+        },
+        "boost": {
+            "sympy_sx_const": cl.casadi_from_sympy(bo, "bo_sympy_const", cl.BOOST_P),
+            "sympy_sx_param": cl.casadi_from_sympy(bo, "bo_sympy_param"),
+            "casadi_ad_const": cl.boost_casadi_ad("bo_ad_const", cl.BOOST_P),
+            "casadi_ad_param": cl.boost_casadi_ad("bo_ad_param"),
+        },
+    }
+    return v
+
+
+def generate_and_compile(f):
+    name = f.name()
+    cg = ca.CodeGenerator(f"{name}.c", {"with_header": False, "casadi_real": "double", "casadi_int": "long long int"})
+    cg.add(f)
+    cwd = os.getcwd()
+    os.chdir(BUILD)
+    try:
+        cg.generate()
+    finally:
+        os.chdir(cwd)
+    src = BUILD / f"{name}.c"
+    so = BUILD / f"{name}.so"
+    exe = BUILD / f"h_{name}"
+    subprocess.run(["gcc", *CFLAGS, "-shared", "-fPIC", str(src), "-o", str(so), "-lm"], check=True)
+    subprocess.run(
+        ["gcc", *CFLAGS, f"-DFN={name}", f'-DGEN_C="{src}"', str(HERE / "harness.c"), "-o", str(exe), "-lm"],
+        check=True,
+    )
+    lines = sum(1 for _ in open(src))
+    return {"c_file": str(src.relative_to(HERE)), "c_lines": lines, "so": so, "exe": exe, "n_instructions": f.n_instructions()}
+
+
+# ------------------------------------------------------------------- stage 3
+def agreement(system, d, p_value, variants, compiled, hand, pts):
+    """Max normwise relative difference of each peer against the 40-digit SymPy value."""
+    lam = cl.lambdify(d, p_value)
+    peers = {"sympy_lambdify": lambda x: np.array(lam(x), dtype=float), "numpy_hand": lambda x: hand(0.0, x)}
+    for key, f in variants.items():
+        pv = None if key.endswith("const") else p_value
+        ext = ca.external(f.name(), str(compiled[key]["so"]))
+        if pv is None:
+            peers[f"casadi_{key}"] = lambda x, f=f: np.array(f(x)).ravel()
+            peers[f"gen_c_{key}"] = lambda x, e=ext: np.array(e(x)).ravel()
+        else:
+            peers[f"casadi_{key}"] = lambda x, f=f, pv=pv: np.array(f(x, pv)).ravel()
+            peers[f"gen_c_{key}"] = lambda x, e=ext, pv=pv: np.array(e(x, pv)).ravel()
+    worst = {k: 0.0 for k in peers}
+    worst_comp = {k: 0.0 for k in peers}
+    for x in pts:
+        ref = np.array(cl.exact_rhs(d, p_value, x))
+        scale = np.max(np.abs(ref))
+        for k, f in peers.items():
+            got = f(x)
+            err = np.abs(got - ref)
+            worst[k] = max(worst[k], float(np.max(err) / scale))
+            worst_comp[k] = max(worst_comp[k], float(np.max(err / np.maximum(np.abs(ref), 1.0))))
+    ok = all(v <= TOL for v in worst.values())
+    log(f"agreement {system}: {len(pts)} points, worst normwise rel err", {k: f"{v:.2e}" for k, v in worst.items()})
+    if not ok:
+        raise SystemExit(f"peers disagree on {system} beyond {TOL}: {worst}")
+    return {"points": len(pts), "tol_normwise_rel": TOL, "max_normwise_rel_err": worst, "max_componentwise_err_rel_or_abs_below_1": worst_comp}
+
+
+# ------------------------------------------------------------------- stage 4
+def reference_json(wr, bo, rng):
+    def pts_for(d, p, x0, gen, n):
+        xs = [list(map(float, x0))] + [list(map(float, x)) for x in gen(rng, n)]
+        rows = []
+        for x in xs:
+            rows.append({"x": x, "dx": cl.exact_rhs(d, p, x)})
+        return rows
+
+    def ctrl_vals(d, p, rows, extra):
+        for r in rows:
+            sub = {s: sp.Float(repr(v), 40) for s, v in zip(d["x"] + d["p"], r["x"] + p)}
+            r["u"] = float(sp.N(d["u"].xreplace(sub), 40))
+            r["w"] = [float(sp.N(e.xreplace(sub), 40)) for e in d["w"]]
+            for k in extra:
+                r[k] = float(sp.N(d[k].xreplace(sub), 40))
+        return rows
+
+    wr_rows = ctrl_vals(wr, cl.WING_P, pts_for(wr, cl.WING_P, cl.WING_X0, cl.wing_rock_points, 15), ["zeta", "delta2"])
+    bo_rows = ctrl_vals(bo, cl.BOOST_P, pts_for(bo, cl.BOOST_P, cl.BOOST_X0, cl.boost_points, 15), [])
+    doc = {
+        "about": (
+            "Closed-loop right-hand sides of the wing-rock (section 3) and boost-converter (section 5) I&I "
+            "loops, evaluated from the SymPy derivation in bench/peers/closed_loops.py with 40 significant "
+            "digits and rounded to f64 (repr round-trips exactly). 'dx' is d/dt of the closed-loop state "
+            "(plant with the TRUE parameters, estimator theta_hat' = w); 'u' is the control law, 'w' the "
+            "update law. Generated by bench/peers/bench.py; do not edit."
+        ),
+        "wing_rock": {
+            "state_names": cl.WING_NAMES,
+            "param_names": cl.WING_P_NAMES,
+            "params": cl.WING_P,
+            "x0": cl.WING_X0,
+            "points": wr_rows,
+        },
+        "boost": {
+            "state_names": cl.BOOST_NAMES,
+            "param_names": cl.BOOST_P_NAMES,
+            "params": cl.BOOST_P,
+            "x0": cl.BOOST_X0,
+            "points": bo_rows,
+        },
+    }
+    (HERE / "reference_rhs.json").write_text(json.dumps(doc, indent=1) + "\n")
+    log("wrote reference_rhs.json")
+
+
+# ------------------------------------------------------------------- stage 5
+def time_generated_c(info, pts, params, n, reps, mode):
+    ptsf = BUILD / f"pts_{info['name']}.bin"
+    np.ascontiguousarray(pts, dtype=np.float64).tofile(ptsf)
+    parf = "-"
+    if params is not None:
+        parf = BUILD / f"par_{info['name']}.bin"
+        np.asarray(params, dtype=np.float64).tofile(parf)
+    cmd = [str(info["exe"]), str(ptsf), str(len(pts)), str(pts.shape[1]), str(pts.shape[1]), str(parf), str(n), str(reps), mode]
+    r = subprocess.run(cmd, capture_output=True, text=True, check=True)
+    res = json.loads(r.stdout)
+    s = stats(res["ns_per_eval"])
+    s["checksum"] = res["checksum"]
+    s["N_per_rep"] = n
+    s["command"] = " ".join(str(c).replace(str(HERE) + "/", "") for c in cmd)
+    return s
+
+
+def time_python_call(f, x, number, repeat):
+    t = timeit.repeat(lambda: f(x), number=number, repeat=repeat)
+    return stats([1e9 * ti / number for ti in t])
+
+
+def integrate_runs(wr_ad_const, wr_sympy_const, reps_cvodes, reps_scipy):
+    x0 = np.array(cl.WING_X0)
+    out = {}
+    # Tight reference (SciPy DOP853, rtol 1e-13), cross-checked against a second tight run.
+    hand = cl.wing_rock_numpy()
+    t0 = time.perf_counter()
+    ref = solve_ivp(hand, (0, 10), x0, method="DOP853", rtol=1e-13, atol=1e-15)
+    t_ref = time.perf_counter() - t0
+    ref2 = solve_ivp(hand, (0, 10), x0, method="DOP853", rtol=1e-12, atol=1e-14)
+    xref = ref.y[:, -1]
+    out["reference"] = {
+        "method": "scipy DOP853 rtol 1e-13 atol 1e-15, numpy_hand rhs",
+        "final_state": xref.tolist(),
+        "nfev": int(ref.nfev),
+        "wall_s": t_ref,
+        "cross_check_dop853_1e-12_max_abs_diff": float(np.max(np.abs(ref2.y[:, -1] - xref))),
+    }
+    log("reference final state", xref, "cross-check diff", out["reference"]["cross_check_dop853_1e-12_max_abs_diff"])
+
+    def err(xf):
+        e = np.abs(np.asarray(xf) - xref)
+        return {"max_abs_err": float(np.max(e)), "max_rel_err_normwise": float(np.max(e) / np.max(np.abs(xref)))}
+
+    # CasADi cvodes, rhs as an SX expression evaluated by CasADi's virtual machine.
+    X = ca.SX.sym("x", 8)
+    for label, fn, extra in [
+        ("cvodes_bdf_newton_default", wr_ad_const, {}),
+        ("cvodes_adams", wr_ad_const, {"linear_multistep_method": "adams"}),
+        ("cvodes_bdf_newton_default_sympy_sx", wr_sympy_const, {}),
+    ]:
+        opts = {"reltol": 1e-8, "abstol": 1e-10, "max_num_steps": 1000000, **extra}
+        integ = ca.integrator("I", "cvodes", {"x": X, "ode": fn(X)}, 0.0, 10.0, opts)
+        r = integ(x0=x0)
+        times = []
+        for _ in range(reps_cvodes):
+            t0 = time.perf_counter()
+            r = integ(x0=x0)
+            times.append(time.perf_counter() - t0)
+        xf = np.array(r["xf"]).ravel()
+        st = integ.stats()
+        out[label] = {
+            "wall_s": stats(times),
+            "final_state": xf.tolist(),
+            **err(xf),
+            "options": {k: v for k, v in opts.items()},
+            "nsteps": int(st.get("nsteps", -1)) if isinstance(st.get("nsteps", -1), (int, float)) else str(st.get("nsteps")),
+            "nfevals": int(st.get("nfevals", -1)) if isinstance(st.get("nfevals", -1), (int, float)) else str(st.get("nfevals")),
+        }
+        log(label, f"{out[label]['wall_s']['median']*1e3:.3f} ms", out[label]["max_abs_err"], "steps", out[label]["nsteps"])
+
+    # Best case for CasADi: the rhs JIT-compiled by gcc -O3 -march=native (CasADi 'shell' compiler)
+    # inside an MX wrapper, the integrator itself jit-compiled as well.
+    jo = {
+        "jit": True,
+        "compiler": "shell",
+        "jit_options": {"compiler": "gcc", "flags": CFLAGS, "verbose": False},
+        "jit_cleanup": True,
+    }
+    cwd = os.getcwd()
+    os.chdir(BUILD)
+    try:
+        fj = ca.Function("wr_jit", [X], [wr_ad_const(X)], ["x"], ["dx"], jo)
+        Xm = ca.MX.sym("x", 8)
+        opts = {"reltol": 1e-8, "abstol": 1e-10, "max_num_steps": 1000000, **jo}
+        integ = ca.integrator("I", "cvodes", {"x": Xm, "ode": fj(Xm)}, 0.0, 10.0, opts)
+        r = integ(x0=x0)
+        times = []
+        for _ in range(reps_cvodes):
+            t0 = time.perf_counter()
+            r = integ(x0=x0)
+            times.append(time.perf_counter() - t0)
+    finally:
+        os.chdir(cwd)
+    xf = np.array(r["xf"]).ravel()
+    out["cvodes_bdf_newton_jit_rhs"] = {
+        "wall_s": stats(times),
+        "final_state": xf.tolist(),
+        **err(xf),
+        "options": {"reltol": 1e-8, "abstol": 1e-10, "jit": "gcc " + " ".join(CFLAGS)},
+    }
+    log("cvodes jit", f"{out['cvodes_bdf_newton_jit_rhs']['wall_s']['median']*1e3:.3f} ms")
+
+    # Work-precision: final-state error against the reference over a tolerance range.
+    wp = []
+    for rtol in (1e-6, 1e-8, 1e-10, 1e-12):
+        integ = ca.integrator(
+            "I", "cvodes", {"x": X, "ode": wr_ad_const(X)}, 0.0, 10.0, {"reltol": rtol, "abstol": rtol * 1e-2, "max_num_steps": 10**7}
+        )
+        r = integ(x0=x0)
+        times = []
+        for _ in range(max(3, reps_cvodes // 3)):
+            t0 = time.perf_counter()
+            r = integ(x0=x0)
+            times.append(time.perf_counter() - t0)
+        wp.append({"peer": "cvodes_bdf_newton_default", "rtol": rtol, "atol": rtol * 1e-2, "median_wall_s": statistics.median(times), **err(np.array(r["xf"]).ravel())})
+    for rtol in (1e-6, 1e-8, 1e-10):
+        times = []
+        for _ in range(max(2, reps_scipy // 3)):
+            t0 = time.perf_counter()
+            sol = solve_ivp(hand, (0, 10), x0, method="RK45", rtol=rtol, atol=rtol * 1e-2)
+            times.append(time.perf_counter() - t0)
+        wp.append({"peer": "scipy_rk45", "rtol": rtol, "atol": rtol * 1e-2, "median_wall_s": statistics.median(times), "nfev": int(sol.nfev), **err(sol.y[:, -1])})
+    out["work_precision"] = wp
+    for row in wp:
+        log("work-precision", row["peer"], row["rtol"], f"{row['median_wall_s']*1e3:.2f} ms", f"err {row['max_abs_err']:.1e}")
+
+    # SciPy solve_ivp RK45 with the hand-written scalar NumPy rhs.
+    for label, method in [("scipy_rk45", "RK45"), ("scipy_dop853", "DOP853")]:
+        times = []
+        for _ in range(reps_scipy):
+            t0 = time.perf_counter()
+            sol = solve_ivp(hand, (0, 10), x0, method=method, rtol=1e-8, atol=1e-10)
+            times.append(time.perf_counter() - t0)
+        xf = sol.y[:, -1]
+        out[label] = {
+            "wall_s": stats(times),
+            "final_state": xf.tolist(),
+            **err(xf),
+            "options": {"method": method, "rtol": 1e-8, "atol": 1e-10, "rhs": "numpy_hand"},
+            "nfev": int(sol.nfev),
+            "status": int(sol.status),
+        }
+        log(label, f"{out[label]['wall_s']['median']*1e3:.1f} ms", out[label]["max_abs_err"], "nfev", sol.nfev)
+    return out
+
+
+# ------------------------------------------------------------------- main
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--quick", action="store_true", help="few repetitions (smoke test)")
+    ap.add_argument("--check-points", type=int, default=128)
+    args = ap.parse_args()
+    BUILD.mkdir(exist_ok=True)
+    reps_c, n_c = (5, 200_000) if args.quick else (31, 5_000_000)
+    reps_cv, reps_sp = (3, 2) if args.quick else (25, 7)
+
+    result = {"machine": machine(), "notes": []}
+    rng = np.random.default_rng(20240608)
+    t0 = time.perf_counter()
+    wr, bo = cl.wing_rock_sympy(), cl.boost_sympy()
+    result["sympy_derivation_s"] = time.perf_counter() - t0
+    result["identities"] = check_identities(wr, bo, rng)
+
+    variants = build_variants(wr, bo)
+    compiled = {}
+    for system, vs in variants.items():
+        compiled[system] = {}
+        for key, f in vs.items():
+            info = generate_and_compile(f)
+            info["name"] = f.name()
+            compiled[system][key] = info
+    log("generated and compiled", {s: {k: v["n_instructions"] for k, v in c.items()} for s, c in compiled.items()})
+
+    wr_pts = cl.wing_rock_points(rng, args.check_points)
+    bo_pts = cl.boost_points(rng, args.check_points)
+    result["agreement"] = {
+        "wing_rock": agreement("wing_rock", wr, cl.WING_P, variants["wing_rock"], compiled["wing_rock"], cl.wing_rock_numpy(), wr_pts),
+        "boost": agreement("boost", bo, cl.BOOST_P, variants["boost"], compiled["boost"], cl.boost_numpy(), bo_pts),
+    }
+    reference_json(wr, bo, np.random.default_rng(7))
+
+    # Generated C timings.
+    result["generated_c"] = {}
+    time_pts = {"wing_rock": cl.wing_rock_points(np.random.default_rng(1), 256), "boost": cl.boost_points(np.random.default_rng(2), 256)}
+    pvals = {"wing_rock": cl.WING_P, "boost": cl.BOOST_P}
+    for system, c in compiled.items():
+        result["generated_c"][system] = {}
+        for key, info in c.items():
+            row = {k: info[k] for k in ("c_file", "c_lines", "n_instructions")}
+            for mode in ("direct", "indirect"):
+                params = None if key.endswith("const") else pvals[system]
+                row[mode] = time_generated_c(info, time_pts[system], params, n_c, reps_c, mode)
+            result["generated_c"][system][key] = row
+            log(f"gen C {system}/{key}: direct {row['direct']['median']:.2f} ns, indirect {row['indirect']['median']:.2f} ns")
+
+    # Python-level rhs evaluations.
+    result["python_eval_ns"] = {}
+    for system, d, p, hand, x in [
+        ("wing_rock", wr, cl.WING_P, cl.wing_rock_numpy(), np.array(cl.wing_rock_points(np.random.default_rng(3), 1)[0])),
+        ("boost", bo, cl.BOOST_P, cl.boost_numpy(), np.array(cl.boost_points(np.random.default_rng(4), 1)[0])),
+    ]:
+        lam = cl.lambdify(d, p)
+        fconst = variants[system]["casadi_ad_const"]
+        num = 2000 if args.quick else 20000
+        result["python_eval_ns"][system] = {
+            "sympy_lambdify_numpy": time_python_call(lam, list(x), num, 7),
+            "numpy_hand_scalar": time_python_call(lambda xx: hand(0.0, xx), list(x), num, 7),
+            "casadi_function_call_from_python": time_python_call(fconst, x, num, 7),
+        }
+        log("python eval", system, {k: f"{v['median']:.0f} ns" for k, v in result["python_eval_ns"][system].items()})
+
+    result["integrate_wing_rock_10s"] = integrate_runs(
+        variants["wing_rock"]["casadi_ad_const"], variants["wing_rock"]["sympy_sx_const"], reps_cv, reps_sp
+    )
+    result["machine"]["loadavg_at_end"] = os.getloadavg()
+    result["quick"] = args.quick
+    result["total_s"] = time.perf_counter() - t0
+    out = HERE / ("results.quick.json" if args.quick else "results.json")
+    out.write_text(json.dumps(result, indent=1, default=str) + "\n")
+    log("wrote", out.name, f"({result['total_s']:.0f} s)")
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,175 @@
+"""Render bench/peers/results.json as the peer section of BENCHMARKS.md.
+
+    bench/peers/.venv/bin/python bench/peers/report.py                 # print markdown
+    bench/peers/.venv/bin/python bench/peers/report.py --update BENCHMARKS.md
+        # replace the text between <!-- peers:begin --> and <!-- peers:end -->
+
+Every number in the section comes from results.json; none is typed by hand.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+PENDING = "(iandi: pending #8 Rust benches)"
+BEGIN, END = "<!-- peers:begin -->", "<!-- peers:end -->"
+
+
+def fmt_ns(x):
+    return f"{x:,.1f}" if x < 100 else f"{x:,.0f}"
+
+
+def spread(s, scale=1.0, f=fmt_ns):
+    return f"{f(s['q1'] * scale)}–{f(s['q3'] * scale)} [{f(s['min'] * scale)}–{f(s['max'] * scale)}]"
+
+
+def render(r):
+    m = r["machine"]
+    v = m["versions"]
+    out = []
+    w = out.append
+    w("## Peers: CasADi, SciPy, SymPy (bench/peers)")
+    w("")
+    w("Generated from `bench/peers/results.json` by `bench/peers/report.py`; do not edit by hand.")
+    w("")
+    w("### Machine and command")
+    w("")
+    w(f"- date (UTC): {m['date_utc']}; CPU: {m['cpu']}, {m['nproc']} cores (shared with other builds; "
+      f"load average at start {m['loadavg_at_start'][0]:.2f}, at end {m['loadavg_at_end'][0]:.2f})")
+    w(f"- Python {m['python']}, CasADi {v['casadi']}, NumPy {v['numpy']}, SciPy {v['scipy']}, SymPy {v['sympy']}; "
+      f"{m['gcc']}, flags `{' '.join(m['cflags'])}`")
+    w("- command: `bench/peers/run.sh` (creates `bench/peers/.venv`, installs `bench/peers/requirements.txt`, "
+      f"runs `bench.py`; {r['total_s']:.0f} s in all)")
+    w("- spread notation below: median, then interquartile range q1–q3 and [min–max] over the repetitions.")
+    w("")
+    ir = r["integrate_wing_rock_10s"]
+    gc = r["generated_c"]
+
+    def best_c(system):
+        k, mode = min(((k, m) for k in gc[system] for m in ("direct", "indirect")), key=lambda km: gc[system][km[0]][km[1]]["median"])
+        return gc[system][k][mode]["median"], f"`{k}`, {mode}"
+
+    cv = min(("cvodes_bdf_newton_default", "cvodes_bdf_newton_jit_rhs", "cvodes_adams"), key=lambda k: ir[k]["wall_s"]["median"])
+    w("### iandi against the peers (goals of issue #8)")
+    w("")
+    w("Peer numbers from the tables below (same machine, same run); iandi's side is measured by the Rust "
+      "benches, in the same session as a rerun of `bench/peers/run.sh`.")
+    w("")
+    w("| measurement | best peer (median) | goal | iandi (median, spread) | iandi ÷ peer |")
+    w("|---|---|---|---|---|")
+    for system in ("wing_rock", "boost"):
+        ns, what = best_c(system)
+        w(f"| {system} closed-loop rhs, one evaluation | CasADi generated C, {what}: {fmt_ns(ns)} ns | ≤ 0.8× | {PENDING} | {PENDING} |")
+    w(f"| wing rock 10 s, rtol 1e-8 | CasADi cvodes (`{cv}`): {ir[cv]['wall_s']['median'] * 1e3:.3f} ms, final-state error "
+      f"{ir[cv]['max_abs_err']:.1e} | ≤ 0.1× | {PENDING} | {PENDING} |")
+    w(f"| wing rock 10 s, rtol 1e-8 | SciPy RK45: {ir['scipy_rk45']['wall_s']['median'] * 1e3:.1f} ms, final-state error "
+      f"{ir['scipy_rk45']['max_abs_err']:.1e} | ≤ 1/300× at equal error | {PENDING} | {PENDING} |")
+    w("")
+    w("### Same right-hand side before timing")
+    w("")
+    ag = r["agreement"]
+    n = ag["wing_rock"]["points"]
+    w(f"Every peer against a 40-digit evaluation of the SymPy rhs, {n} random points per loop; "
+      f"max over points of ‖peer − exact‖∞ / ‖exact‖∞ (the run stops above {ag['wing_rock']['tol_normwise_rel']:g}).")
+    w("")
+    w("| peer | wing rock | boost |")
+    w("|---|---|---|")
+    for k in ag["wing_rock"]["max_normwise_rel_err"]:
+        w(f"| `{k}` | {ag['wing_rock']['max_normwise_rel_err'][k]:.1e} | {ag['boost']['max_normwise_rel_err'][k]:.1e} |")
+    idt = r["identities"]
+    w("")
+    w(f"Paper identities on the derived laws (50 random points, max relative error): (24) ż = −γψψᵀz "
+      f"{idt['wing_rock_eq24_zdot_max_rel_err']:.1e}; (23) remainder −δ2ψᵀz {idt['wing_rock_eq23_remainder_max_rel_err']:.1e}; "
+      f"(37) boost ż {idt['boost_eq37_zdot_max_rel_err']:.1e}. Uncontrolled wing rock from x1(0) = 0.4: limit cycle "
+      f"amplitude {idt['uncontrolled_limit_cycle_amplitude_rad']:.4f} rad (DESIGN.md §4 expects ≈ 0.6).")
+    w("")
+    w("### Closed-loop rhs evaluation: CasADi SX → generated C, gcc -O3 -march=native")
+    w("")
+    w("ns per evaluation in `bench/peers/harness.c` (throughput of independent evaluations over 256 stored "
+      "points; every output accumulated). `direct`: same translation unit, may be inlined; `indirect`: "
+      "through a volatile function pointer.")
+    w("")
+    w("| loop | CasADi graph | SX instr. | C lines | mode | N × reps | median ns | spread ns |")
+    w("|---|---|---|---|---|---|---|---|")
+    for system, rows in r["generated_c"].items():
+        for key, row in rows.items():
+            for mode in ("direct", "indirect"):
+                s = row[mode]
+                w(f"| {system} | `{key}` | {row['n_instructions']} | {row['c_lines']} | {mode} | "
+                  f"{s['N_per_rep']:.0e} × {s['n']} | **{fmt_ns(s['median'])}** | {spread(s)} |")
+    w("")
+    w("Example command (from `bench/peers/`, after `run.sh` has built it): "
+      f"`{r['generated_c']['wing_rock']['casadi_ad_const']['direct']['command']}`")
+    w("")
+    w("### Closed-loop rhs evaluation from Python")
+    w("")
+    best = {s: min(row[m]["median"] for row in rows.values() for m in ("direct", "indirect")) for s, rows in r["generated_c"].items()}
+    w("ns per call (`timeit`, 7 repeats). Ratio: this ÷ fastest CasADi generated C above.")
+    w("")
+    w("| loop | peer | median ns | spread ns | ÷ CasADi C |")
+    w("|---|---|---|---|---|")
+    for system, rows in r["python_eval_ns"].items():
+        for key, s in rows.items():
+            w(f"| {system} | `{key}` | **{fmt_ns(s['median'])}** | {spread(s)} | {s['median'] / best[system]:,.0f}× |")
+    w("")
+    w("### 10 s wing-rock closed-loop simulation")
+    w("")
+    ref = ir["reference"]
+    w(f"x(0) = (0.4, 0, 0), θ̂(0) = 0, t ∈ [0, 10]. Error: max over the 8 states of |x_final − x_ref|, against "
+      f"{ref['method']} ({ref['nfev']} rhs evals; a second tight run, DOP853 rtol 1e-12, differs from it by "
+      f"{ref['cross_check_dop853_1e-12_max_abs_diff']:.1e}). Wall time per run from Python (`time.perf_counter`; "
+      "for cvodes this includes ~20 µs of Python call overhead).")
+    w("")
+    w("| peer | tolerances | runs | median ms | spread ms | final-state error | steps / rhs evals |")
+    w("|---|---|---|---|---|---|---|")
+    labels = {
+        "cvodes_bdf_newton_default": "CasADi cvodes (BDF, Newton; default), rhs `casadi_ad_const` in CasADi's VM",
+        "cvodes_bdf_newton_default_sympy_sx": "CasADi cvodes (default), rhs `sympy_sx_const`",
+        "cvodes_adams": "CasADi cvodes, Adams",
+        "cvodes_bdf_newton_jit_rhs": "CasADi cvodes (default), rhs and integrator JIT-compiled by gcc -O3",
+        "scipy_rk45": "SciPy `solve_ivp` RK45, `numpy_hand` rhs",
+        "scipy_dop853": "SciPy `solve_ivp` DOP853, `numpy_hand` rhs",
+    }
+    for key, label in labels.items():
+        row = ir[key]
+        s = row["wall_s"]
+        o = row["options"]
+        tol = f"rtol {o.get('reltol', o.get('rtol'))}, atol {o.get('abstol', o.get('atol'))}"
+        work = f"{row['nsteps']} steps" if "nsteps" in row else (f"{row['nfev']} evals" if "nfev" in row else "—")
+        w(f"| {label} | {tol} | {s['n']} | **{s['median'] * 1e3:.3f}** | {spread(s, 1e3, lambda x: f'{x:.3f}')} | "
+          f"{row['max_abs_err']:.1e} | {work} |")
+    w("")
+    w("Work–precision (same reference; median wall time):")
+    w("")
+    w("| peer | rtol | atol | median ms | final-state error |")
+    w("|---|---|---|---|---|")
+    for row in ir["work_precision"]:
+        w(f"| {row['peer']} | {row['rtol']:g} | {row['atol']:g} | {row['median_wall_s'] * 1e3:.2f} | {row['max_abs_err']:.1e} |")
+    w("")
+    w("Reference final state `[x1, x2, x3, θ̂1..θ̂5]`(10 s): `" + ", ".join(f"{x:.10g}" for x in ref["final_state"]) + "`")
+    w("")
+    w(f"SymPy derivation of both loops: {r['sympy_derivation_s']:.2f} s.")
+    return "\n".join(out) + "\n"
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--results", default=str(HERE / "results.json"))
+    ap.add_argument("--update", help="markdown file whose peers section to replace")
+    a = ap.parse_args()
+    md = render(json.loads(Path(a.results).read_text()))
+    if not a.update:
+        sys.stdout.write(md)
+        return
+    p = Path(a.update)
+    text = p.read_text()
+    i, j = text.index(BEGIN), text.index(END)
+    p.write_text(text[: i + len(BEGIN)] + "\n" + md + text[j:])
+
+
+if __name__ == "__main__":
+    main()
