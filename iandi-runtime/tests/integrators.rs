@@ -1,0 +1,463 @@
+//! Integrators against problems with known solutions.
+
+use iandi_runtime::{solve, solve_dense, Dopri5, OdeSystem, Output, Rk4, SimError, Stats};
+use nalgebra::Matrix3;
+
+/// ẋ = A x with a damped oscillator coupled to a decaying mode.
+struct Linear(Matrix3<f64>);
+impl OdeSystem for Linear {
+    type State = [f64; 3];
+    fn rhs(&self, _t: f64, x: &[f64; 3], dx: &mut [f64; 3]) {
+        let a = &self.0;
+        for i in 0..3 {
+            dx[i] = a[(i, 0)] * x[0] + a[(i, 1)] * x[1] + a[(i, 2)] * x[2];
+        }
+    }
+}
+
+fn linear() -> (Linear, [f64; 3]) {
+    let a = Matrix3::new(0.0, 1.0, 0.0, -4.0, -0.4, 0.5, 0.0, 0.0, -1.5);
+    (Linear(a), [1.0, 0.0, 2.0])
+}
+
+fn exact_linear(sys: &Linear, x0: [f64; 3], t: f64) -> [f64; 3] {
+    let v = (sys.0 * t).exp() * nalgebra::Vector3::from(x0);
+    [v[0], v[1], v[2]]
+}
+
+fn max_err(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn dopri5_matches_matrix_exponential() {
+    let (sys, x0) = linear();
+    let exact = exact_linear(&sys, x0, 5.0);
+    let mut prev = f64::INFINITY;
+    for tol in [1e-4, 1e-6, 1e-8, 1e-10] {
+        let sol = solve(&sys, 0.0, x0, 5.0, &Dopri5::new(tol, tol), |_, _| {}).unwrap();
+        let e = max_err(&sol.x, &exact);
+        // the global error follows the tolerance (within a modest factor) ...
+        assert!(e < 50.0 * tol, "tol {tol}: error {e}");
+        // ... and decreases monotonically with it
+        assert!(e < prev, "tol {tol}: error {e} not below {prev}");
+        prev = e;
+    }
+}
+
+#[test]
+fn rk4_matches_matrix_exponential_with_order_four() {
+    let (sys, x0) = linear();
+    let exact = exact_linear(&sys, x0, 2.0);
+    let errs: Vec<f64> = [0.02, 0.01, 0.005]
+        .iter()
+        .map(|&h| {
+            let sol = solve(&sys, 0.0, x0, 2.0, &Rk4::new(h), |_, _| {}).unwrap();
+            max_err(&sol.x, &exact)
+        })
+        .collect();
+    for w in errs.windows(2) {
+        let ratio = w[0] / w[1];
+        assert!(
+            (ratio - 16.0).abs() < 1.0,
+            "error ratio {ratio} (errors {errs:?})"
+        );
+    }
+}
+
+/// The restricted three-body problem (Hairer, Nørsett & Wanner, I, II.0).
+struct Arenstorf;
+const MU: f64 = 0.012277471;
+const ARENSTORF_T: f64 = 17.065_216_560_157_962_558_891_720_624_9;
+const ARENSTORF_X0: [f64; 4] = [0.994, 0.0, 0.0, -2.001_585_106_379_082_522_405_378_622_24];
+impl OdeSystem for Arenstorf {
+    type State = [f64; 4];
+    fn rhs(&self, _t: f64, x: &[f64; 4], dx: &mut [f64; 4]) {
+        let mu1 = 1.0 - MU;
+        let d1 = ((x[0] + MU).powi(2) + x[1].powi(2)).powf(1.5);
+        let d2 = ((x[0] - mu1).powi(2) + x[1].powi(2)).powf(1.5);
+        dx[0] = x[2];
+        dx[1] = x[3];
+        dx[2] = x[0] + 2.0 * x[3] - mu1 * (x[0] + MU) / d1 - MU * (x[0] - mu1) / d2;
+        dx[3] = x[1] - 2.0 * x[2] - mu1 * x[1] / d1 - MU * x[1] / d2;
+    }
+}
+
+#[test]
+fn arenstorf_orbit_is_periodic() {
+    let mut last = f64::INFINITY;
+    for tol in [1e-7, 1e-9, 1e-11] {
+        let m = Dopri5::new(tol, tol);
+        let sol = solve(&Arenstorf, 0.0, ARENSTORF_X0, ARENSTORF_T, &m, |_, _| {}).unwrap();
+        let e = max_err(&sol.x[..2], &ARENSTORF_X0[..2]);
+        assert!(e < last, "tol {tol}: return error {e}");
+        last = e;
+    }
+    assert!(last < 1e-5, "return error at tol 1e-11: {last}");
+}
+
+/// Van der Pol oscillator ẍ − μ(1 − x²)ẋ + x = 0 (non-stiff μ).
+struct VdP(f64);
+impl OdeSystem for VdP {
+    type State = [f64; 2];
+    fn rhs(&self, _t: f64, x: &[f64; 2], dx: &mut [f64; 2]) {
+        dx[0] = x[1];
+        dx[1] = self.0 * (1.0 - x[0] * x[0]) * x[1] - x[0];
+    }
+}
+
+#[test]
+fn van_der_pol_against_independent_reference() {
+    for mu in [1.0, 5.0] {
+        // Reference: RK4 with a tiny fixed step (a different method).
+        let reference = solve(&VdP(mu), 0.0, [2.0, 0.0], 10.0, &Rk4::new(2e-5), |_, _| {})
+            .unwrap()
+            .x;
+        let mut prev = f64::INFINITY;
+        for tol in [1e-5, 1e-7, 1e-9] {
+            let sol = solve(
+                &VdP(mu),
+                0.0,
+                [2.0, 0.0],
+                10.0,
+                &Dopri5::new(tol, tol),
+                |_, _| {},
+            )
+            .unwrap();
+            let e = max_err(&sol.x, &reference);
+            assert!(e < prev && e < 1e3 * tol, "mu {mu} tol {tol}: error {e}");
+            prev = e;
+        }
+    }
+}
+
+#[test]
+fn dense_output_is_accurate_between_steps() {
+    let (sys, x0) = linear();
+    let m = Dopri5::new(1e-8, 1e-8);
+    let mut worst: f64 = 0.0;
+    let mut n = 0;
+    let sol = solve_dense(&sys, 0.0, x0, 5.0, &m, Output::Every(1e-3), |t, x| {
+        worst = worst.max(max_err(x, &exact_linear(&sys, x0, t)));
+        n += 1;
+    })
+    .unwrap();
+    assert_eq!(n, 5001);
+    // far fewer steps than output points, yet the interpolant is as good as the steps
+    assert!(sol.stats.accepted < 300, "{:?}", sol.stats);
+    assert!(worst < 1e-6, "dense error {worst}");
+
+    // Fourth-order interpolant: at a fixed step h, the midpoint error shrinks ~2^5
+    // per halving (local error of the interpolant is O(h^5)).
+    let mid_err = |h: f64| {
+        let m = Dopri5::new(1.0, 1.0).with_h0(h).with_hmax(h);
+        let mut e = 0.0;
+        solve_dense(&sys, 0.0, x0, h, &m, Output::Times(&[0.5 * h]), |t, x| {
+            e = max_err(x, &exact_linear(&sys, x0, t))
+        })
+        .unwrap();
+        e
+    };
+    let (e1, e2) = (mid_err(0.2), mid_err(0.1));
+    assert!(e1 / e2 > 20.0, "interpolant error ratio {}", e1 / e2);
+
+    // RK4's Hermite interpolant: third order between steps.
+    let mut worst: f64 = 0.0;
+    solve_dense(
+        &sys,
+        0.0,
+        x0,
+        5.0,
+        &Rk4::new(1e-2),
+        Output::Every(1e-3),
+        |t, x| {
+            worst = worst.max(max_err(x, &exact_linear(&sys, x0, t)));
+        },
+    )
+    .unwrap();
+    assert!(worst < 1e-6, "rk4 dense error {worst}");
+}
+
+#[test]
+fn output_times_are_honoured_exactly() {
+    let (sys, x0) = linear();
+    let times = [0.0, 0.1, 0.1, 2.5, 5.0];
+    let mut seen = Vec::new();
+    let sol = solve_dense(
+        &sys,
+        0.0,
+        x0,
+        5.0,
+        &Dopri5::new(1e-8, 1e-8),
+        Output::Times(&times),
+        |t, x| seen.push((t, *x)),
+    )
+    .unwrap();
+    assert_eq!(seen.iter().map(|s| s.0).collect::<Vec<_>>(), times);
+    assert_eq!(seen[4].1, sol.x);
+    // unsorted or outside the span
+    let bad = solve_dense(
+        &sys,
+        0.0,
+        x0,
+        5.0,
+        &Rk4::new(0.1),
+        Output::Times(&[1.0, 0.5]),
+        |_, _| {},
+    );
+    assert!(matches!(bad, Err(SimError::InvalidEvent { event, .. }) if event == 0.5));
+    let bad = solve_dense(
+        &sys,
+        0.0,
+        x0,
+        5.0,
+        &Rk4::new(0.1),
+        Output::Times(&[6.0]),
+        |_, _| {},
+    );
+    assert!(matches!(bad, Err(SimError::InvalidEvent { .. })));
+    let bad = solve_dense(
+        &sys,
+        0.0,
+        x0,
+        5.0,
+        &Rk4::new(0.1),
+        Output::Every(0.0),
+        |_, _| {},
+    );
+    assert!(matches!(bad, Err(SimError::InvalidStep { .. })));
+}
+
+#[test]
+fn observer_sees_start_every_step_and_end() {
+    let (sys, x0) = linear();
+    let mut ts = Vec::new();
+    let sol = solve(&sys, 0.0, x0, 1.0, &Rk4::new(0.3), |t, _| ts.push(t)).unwrap();
+    // 0.3-steps, last one shortened to land on 1.0 exactly
+    assert_eq!(ts.len(), 5);
+    assert_eq!(ts[0], 0.0);
+    assert_eq!(*ts.last().unwrap(), 1.0);
+    assert_eq!(sol.stats.accepted, 4);
+    assert_eq!(sol.stats.rhs_evals, 1 + 4 * 4);
+    // empty span: only the start
+    let mut n = 0;
+    let sol = solve(&sys, 1.0, x0, 1.0, &Dopri5::new(1e-6, 1e-6), |_, _| n += 1).unwrap();
+    assert_eq!((n, sol.x, sol.stats.steps), (1, x0, 0));
+}
+
+/// ẋ = 1 until t = 0.5, then the right-hand side is NaN.
+struct NanAfter;
+impl OdeSystem for NanAfter {
+    type State = [f64; 2];
+    fn rhs(&self, t: f64, _x: &[f64; 2], dx: &mut [f64; 2]) {
+        dx[0] = 1.0;
+        dx[1] = if t > 0.5 { f64::NAN } else { 1.0 };
+    }
+}
+
+/// ẋ = x², blows up at t = 1 from x(0) = 1.
+struct BlowUp;
+impl OdeSystem for BlowUp {
+    type State = [f64; 1];
+    fn rhs(&self, _t: f64, x: &[f64; 1], dx: &mut [f64; 1]) {
+        dx[0] = x[0] * x[0];
+    }
+}
+
+#[test]
+fn errors_are_structured_not_panics() {
+    // NaN in the right-hand side: reported near the time it starts, with the entry.
+    let e = solve(
+        &NanAfter,
+        0.0,
+        [0.0, 0.0],
+        1.0,
+        &Dopri5::new(1e-6, 1e-9),
+        |_, _| {},
+    )
+    .unwrap_err();
+    match e {
+        SimError::NonFinite {
+            t,
+            index,
+            ref state,
+        }
+        | SimError::NonFiniteRhs {
+            t,
+            index,
+            ref state,
+        } => {
+            assert!((t - 0.5).abs() < 1e-6, "{e}");
+            assert_eq!(index, 1);
+            assert_eq!(state.len(), 2);
+        }
+        other => panic!("unexpected {other:?}"),
+    }
+    let e = solve(&NanAfter, 0.0, [0.0, 0.0], 1.0, &Rk4::new(0.1), |_, _| {}).unwrap_err();
+    assert!(
+        matches!(e, SimError::NonFinite { t, index: 1, .. } if (t - 0.6).abs() < 1e-12),
+        "{e:?}"
+    );
+    // Non-finite initial state.
+    let e = solve(
+        &BlowUp,
+        0.0,
+        [f64::INFINITY],
+        1.0,
+        &Rk4::new(0.1),
+        |_, _| {},
+    )
+    .unwrap_err();
+    assert!(matches!(e, SimError::NonFinite { t, index: 0, .. } if t == 0.0));
+    // Finite-time blow-up: the adaptive step collapses before t = 1.
+    let e = solve(
+        &BlowUp,
+        0.0,
+        [1.0],
+        2.0,
+        &Dopri5::new(1e-8, 1e-8),
+        |_, _| {},
+    )
+    .unwrap_err();
+    let t = e.time().unwrap();
+    assert!(t > 0.99 && t < 1.001, "{e}");
+    assert!(matches!(e, SimError::StepSizeUnderflow { .. }), "{e:?}");
+    // Tolerances and spans.
+    for (rtol, atol) in [
+        (0.0, 1e-6),
+        (-1e-6, 1e-6),
+        (f64::NAN, 1e-6),
+        (1e-6, -1.0),
+        (1e-6, f64::INFINITY),
+    ] {
+        let e = solve(
+            &BlowUp,
+            0.0,
+            [1.0],
+            0.5,
+            &Dopri5::new(rtol, atol),
+            |_, _| {},
+        )
+        .unwrap_err();
+        assert!(matches!(e, SimError::InvalidTolerance { .. }), "{e:?}");
+    }
+    let e = solve(
+        &BlowUp,
+        1.0,
+        [1.0],
+        0.5,
+        &Dopri5::new(1e-6, 1e-6),
+        |_, _| {},
+    )
+    .unwrap_err();
+    assert_eq!(e, SimError::InvalidSpan { t0: 1.0, t1: 0.5 });
+    let e = solve(&BlowUp, 0.0, [1.0], f64::NAN, &Rk4::new(0.1), |_, _| {}).unwrap_err();
+    assert!(matches!(e, SimError::InvalidSpan { .. }));
+    for h in [0.0, -0.1, f64::NAN] {
+        let e = solve(&BlowUp, 0.0, [1.0], 0.5, &Rk4::new(h), |_, _| {}).unwrap_err();
+        assert!(matches!(e, SimError::InvalidStep { .. }));
+    }
+    // Step budget.
+    let (sys, x0) = linear();
+    let e = solve(
+        &sys,
+        0.0,
+        x0,
+        10.0,
+        &Dopri5::new(1e-10, 1e-10).with_max_steps(20),
+        |_, _| {},
+    )
+    .unwrap_err();
+    assert_eq!(
+        e,
+        SimError::MaxSteps {
+            t: e.time().unwrap(),
+            steps: 20
+        }
+    );
+    let e = solve(
+        &sys,
+        0.0,
+        x0,
+        10.0,
+        &Rk4::new(0.01).with_max_steps(100),
+        |_, _| {},
+    )
+    .unwrap_err();
+    assert!(matches!(e, SimError::MaxSteps { t, steps: 100 } if (t - 1.0).abs() < 1e-9));
+}
+
+/// A plant that reports a singularity through `check`.
+struct Checked;
+impl OdeSystem for Checked {
+    type State = [f64; 1];
+    fn rhs(&self, _t: f64, _x: &[f64; 1], dx: &mut [f64; 1]) {
+        dx[0] = 1.0;
+    }
+    fn check(&self, _t: f64, x: &[f64; 1]) -> Result<(), String> {
+        if x[0] > 0.25 {
+            Err(format!("near-singular Jacobian at x = {}", x[0]))
+        } else {
+            Ok(())
+        }
+    }
+}
+
+#[test]
+fn plant_check_stops_the_run() {
+    let e = solve(&Checked, 0.0, [0.0], 1.0, &Rk4::new(0.1), |_, _| {}).unwrap_err();
+    match e {
+        SimError::Plant { t, message } => {
+            assert!((t - 0.3).abs() < 1e-12);
+            assert!(message.contains("near-singular"));
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+fn stats_line(name: &str, s: Stats) -> String {
+    format!(
+        "{name}: steps {} accepted {} rejected {} rhs_evals {}\n",
+        s.steps, s.accepted, s.rejected, s.rhs_evals
+    )
+}
+
+#[test]
+fn step_statistics_of_reference_problems() {
+    let mut out = String::new();
+    let (sys, x0) = linear();
+    for tol in [1e-6, 1e-10] {
+        let s = solve(&sys, 0.0, x0, 5.0, &Dopri5::new(tol, tol), |_, _| {})
+            .unwrap()
+            .stats;
+        out += &stats_line(&format!("linear3 dopri5 tol {tol:e}"), s);
+    }
+    for tol in [1e-7, 1e-10] {
+        let m = Dopri5::new(tol, tol);
+        let s = solve(&Arenstorf, 0.0, ARENSTORF_X0, ARENSTORF_T, &m, |_, _| {})
+            .unwrap()
+            .stats;
+        out += &stats_line(&format!("arenstorf dopri5 tol {tol:e}"), s);
+    }
+    for mu in [1.0, 5.0] {
+        let s = solve(
+            &VdP(mu),
+            0.0,
+            [2.0, 0.0],
+            10.0,
+            &Dopri5::new(1e-8, 1e-8),
+            |_, _| {},
+        )
+        .unwrap()
+        .stats;
+        out += &stats_line(&format!("vdp mu {mu} dopri5 tol 1e-8"), s);
+    }
+    let s = solve(&VdP(1.0), 0.0, [2.0, 0.0], 10.0, &Rk4::new(0.01), |_, _| {})
+        .unwrap()
+        .stats;
+    out += &stats_line("vdp mu 1 rk4 h 0.01", s);
+    insta::assert_snapshot!(out);
+}
