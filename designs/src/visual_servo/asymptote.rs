@@ -67,7 +67,8 @@ mod tests {
         for which in [LimitAngle::Stable, LimitAngle::AsPrinted] {
             let z = limit_angle(a, a_m, which);
             assert!(paper_zdot(a, a_m, &s, z).abs() < 1e-15);
-            let slope = (paper_zdot(a, a_m, &s, z + 1e-6) - paper_zdot(a, a_m, &s, z - 1e-6)) / 2e-6;
+            let slope =
+                (paper_zdot(a, a_m, &s, z + 1e-6) - paper_zdot(a, a_m, &s, z - 1e-6)) / 2e-6;
             assert_eq!(slope < 0.0, which == LimitAngle::Stable, "slope {slope}");
         }
         // with exact nominal scale the limit is 0 and (29) is x̃' = -x̃

@@ -11,14 +11,12 @@
 //! | 3, 4 | `w` of (29) with the stable limit `z∞ = −arccos(a_m/a)` | same |
 //! | 5, 6 | `w` of (29) as printed, `z∞ = +arccos(a_m/a)` | same |
 
-use core::cell::Cell;
-
 use iandi_runtime::OdeSystem;
 
 use super::asymptote::{asymptote_rhs, limit_angle, LimitAngle};
 use super::laws::ServoController;
 use super::reference::Reference;
-use super::robot::{Camera, NearSingular, TwoLinkArm};
+use super::robot::{Camera, TwoLinkArm};
 
 /// Number of closed-loop states of [`RobotLoop`] and [`ImageLoop`].
 pub const N_LOOP: usize = 7;
@@ -27,18 +25,15 @@ pub const N_LOOP: usize = 7;
 /// (within about 1.15° of the stretched or folded arm).
 pub const SINGULAR_REL: f64 = 0.02;
 
-/// The first evaluation at which the robot Jacobian was found near-singular.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SingularAt {
-    /// Time of the evaluation (s).
-    pub t: f64,
-    /// Where and how singular.
-    pub at: NearSingular,
-}
-
 fn asymptotes(a: f64, a_m: f64, y: &[f64; N_LOOP], r: &[f64; 6], dy: &mut [f64; N_LOOP]) {
     let xs_dot = [r[2], r[3]];
-    let w = asymptote_rhs(a, a_m, limit_angle(a, a_m, LimitAngle::Stable), &[y[3], y[4]], &xs_dot);
+    let w = asymptote_rhs(
+        a,
+        a_m,
+        limit_angle(a, a_m, LimitAngle::Stable),
+        &[y[3], y[4]],
+        &xs_dot,
+    );
     let wp = asymptote_rhs(
         a,
         a_m,
@@ -55,10 +50,12 @@ fn asymptotes(a: f64, a_m: f64, y: &[f64; N_LOOP], r: &[f64; 6], dy: &mut [f64; 
 /// The two-link robot under a visual-servo controller:
 /// `q̇ = 𝒥(q)⁻¹ u(x, θ̂, r)`, `x = camera(k(q))`, `θ̂̇ = w`.
 ///
-/// A near-singular Jacobian makes the right-hand side non-finite (NaN) and is
-/// remembered in [`RobotLoop::singular`], so the integrator stops with an error
-/// and the caller can say when and where.
-#[derive(Debug)]
+/// A near-singular Jacobian (`|det 𝒥(q)| < singular_det`) at an accepted step
+/// fails the plant [`check`](OdeSystem::check): the drivers stop with
+/// `SimError::Plant` carrying the time, and the message gives `q` and `det 𝒥`.
+/// The right-hand side itself inverts `𝒥` wherever it is invertible, so trial
+/// stages of a step never fail on the threshold.
+#[derive(Clone, Copy, Debug)]
 pub struct RobotLoop<C> {
     /// The arm.
     pub arm: TwoLinkArm,
@@ -70,7 +67,6 @@ pub struct RobotLoop<C> {
     pub reference: Reference,
     /// `|det 𝒥|` below this is an error (m²).
     pub singular_det: f64,
-    singular: Cell<Option<SingularAt>>,
 }
 
 impl<C: ServoController> RobotLoop<C> {
@@ -82,7 +78,6 @@ impl<C: ServoController> RobotLoop<C> {
             camera,
             controller,
             reference,
-            singular: Cell::new(None),
         }
     }
 
@@ -100,11 +95,6 @@ impl<C: ServoController> RobotLoop<C> {
         [q0[0], q0[1], theta_hat0, e[0], e[1], e[0], e[1]]
     }
 
-    /// The first near-singular evaluation seen so far, if any.
-    pub fn singular(&self) -> Option<SingularAt> {
-        self.singular.get()
-    }
-
     /// The image command `u` at a state (for recording).
     pub fn command(&self, t: f64, y: &[f64; N_LOOP]) -> [f64; 2] {
         self.controller
@@ -120,21 +110,28 @@ impl<C: ServoController> OdeSystem for RobotLoop<C> {
         let x = self.image(y);
         let r = self.reference.eval(t);
         let u = self.controller.control(&x, y[2], &r);
-        match self.arm.joint_velocity(&q, &u, self.singular_det) {
+        match self.arm.joint_velocity(&q, &u, f64::MIN_POSITIVE) {
             Ok(v) => {
                 dy[0] = v[0];
                 dy[1] = v[1];
             }
-            Err(at) => {
-                if self.singular.get().is_none() {
-                    self.singular.set(Some(SingularAt { t, at }));
-                }
+            Err(_) => {
+                // exactly singular (or NaN): a non-finite derivative makes the
+                // integrator reject the trial step
                 dy.fill(f64::NAN);
                 return;
             }
         }
         dy[2] = self.controller.update(&x, y[2], &u, &r);
         asymptotes(self.camera.a, self.controller.nominal_scale(), y, &r, dy);
+    }
+
+    fn check(&self, _t: f64, y: &Self::State) -> Result<(), String> {
+        let q = [y[0], y[1]];
+        match self.arm.joint_velocity(&q, &[0.0, 0.0], self.singular_det) {
+            Ok(_) => Ok(()),
+            Err(e) => Err(e.to_string()),
+        }
     }
 }
 

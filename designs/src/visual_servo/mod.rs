@@ -13,3 +13,4 @@ pub mod laws;
 pub mod loops;
 pub mod reference;
 pub mod robot;
+pub mod sim;

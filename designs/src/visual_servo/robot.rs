@@ -115,7 +115,11 @@ impl TwoLinkArm {
         let det = j[0][0] * j[1][1] - j[0][1] * j[1][0];
         // `!(a >= b)` also catches a NaN determinant.
         if !(det.abs() >= threshold) {
-            return Err(NearSingular { q: *q, det, threshold });
+            return Err(NearSingular {
+                q: *q,
+                det,
+                threshold,
+            });
         }
         Ok([
             (j[1][1] * u[0] - j[0][1] * u[1]) / det,
@@ -252,9 +256,13 @@ mod tests {
             assert!((j[1][0] * v[0] + j[1][1] * v[1] - u[1]).abs() < 1e-12);
         }
         assert_eq!(arm.inverse(&[1.2, 0.0], Elbow::Negative), None);
-        let err = arm.joint_velocity(&[0.4, 1e-4], &[1.0, 0.0], 1e-3).unwrap_err();
+        let err = arm
+            .joint_velocity(&[0.4, 1e-4], &[1.0, 0.0], 1e-3)
+            .unwrap_err();
         assert!(err.det.abs() < 1e-3 && err.to_string().contains("near-singular"));
-        assert!(arm.joint_velocity(&[0.4, f64::NAN], &[1.0, 0.0], 1e-3).is_err());
+        assert!(arm
+            .joint_velocity(&[0.4, f64::NAN], &[1.0, 0.0], 1e-3)
+            .is_err());
     }
 
     #[test]
@@ -276,6 +284,9 @@ mod tests {
         // mid-workspace: far from both singular configurations
         assert!(arm.jacobian_det(&q_star).abs() > 0.8 * arm.l1 * arm.l2);
         let x0 = cam.image(&arm.forward(&[1.3, -1.3]));
-        assert!(x0[0] > 0.3 && x0[1] > 0.3, "initial image error ~0.3: {x0:?}");
+        assert!(
+            x0[0] > 0.3 && x0[1] > 0.3,
+            "initial image error ~0.3: {x0:?}"
+        );
     }
 }
