@@ -7,6 +7,7 @@
 //!   [`simulate`], [`Schedule`], [`Periodic`], [`Scheduled`], [`Zoh`]).
 //! - [`record`]: [`Recording`] with named channels and CSV export;
 //!   [`metrics`]: settling time, overshoot, IAE, ISE, peak, final error.
+//! - [`plot`]: [`Figure`]s (SVG/PNG) for papers.
 //!
 //! Generated code (from [`design!`]) names only paths re-exported here.
 #![forbid(unsafe_code)]
@@ -17,6 +18,7 @@ pub mod error;
 pub mod hybrid;
 pub mod integrate;
 pub mod metrics;
+pub mod plot;
 pub mod record;
 pub mod system;
 pub mod tableau;
@@ -34,6 +36,7 @@ pub use integrate::{
     DEFAULT_MAX_STEPS,
 };
 pub use metrics::MetricError;
+pub use plot::{Figure, Line, Panel, PlotError, Style};
 pub use record::{RecordError, Recording};
 pub use system::{OdeSystem, State};
 pub use tableau::ButcherTableau;
