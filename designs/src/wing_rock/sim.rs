@@ -1,0 +1,198 @@
+//! Simulations of the wing-rock closed loops: uncontrolled plant, I&I design,
+//! full-information and adaptive-backstepping comparators. Every run returns a
+//! [`Recording`] with the channels `t, x1, x2, x3, u` (plus the estimator's).
+
+use iandi_runtime::{
+    metrics, solve_dense, Design, Dopri5, OdeSystem, Output, RecordError, Recording, SimError,
+};
+
+use super::backstepping::BacksteppingLoop;
+use super::full_info::FullInformation;
+use super::plant::{dot5, psi, Uncontrolled, THETA, X0};
+use super::WingRock;
+
+/// Options of one wing-rock run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RunSpec {
+    /// Final time (s).
+    pub t_end: f64,
+    /// Relative tolerance of Dormand–Prince 5(4) (absolute: `rtol · 1e-2`).
+    pub rtol: f64,
+    /// Output spacing (s).
+    pub dt: f64,
+    /// Initial plant state.
+    pub x0: [f64; 3],
+    /// Initial estimate θ̂(0) (I&I and backstepping).
+    pub theta_hat0: [f64; 5],
+    /// True parameters of the plant.
+    pub theta: [f64; 5],
+}
+
+impl Default for RunSpec {
+    /// Figs. 1–2: `x(0) = (0.4, 0, 0)`, `θ̂(0) = 0`, 10 s, rtol 1e-8, 1 ms output.
+    fn default() -> Self {
+        Self { t_end: 10.0, rtol: 1e-8, dt: 1e-3, x0: X0, theta_hat0: [0.0; 5], theta: THETA }
+    }
+}
+
+impl RunSpec {
+    fn method(&self) -> Result<Dopri5, SimError> {
+        if !(self.dt.is_finite() && self.dt > 0.0) {
+            return Err(SimError::InvalidInput { message: format!("output spacing dt = {}", self.dt) });
+        }
+        Ok(Dopri5::new(self.rtol, self.rtol * 1e-2))
+    }
+}
+
+pub(crate) fn rec_err(e: RecordError) -> SimError {
+    SimError::InvalidInput { message: e.to_string() }
+}
+
+fn run<Sys: OdeSystem>(
+    sys: &Sys,
+    x0: Sys::State,
+    spec: &RunSpec,
+    names: &[&str],
+    mut row: impl FnMut(f64, &Sys::State, &mut Vec<f64>),
+) -> Result<Recording, SimError> {
+    let method = spec.method()?;
+    let mut rec = Recording::new(names);
+    rec.reserve((spec.t_end / spec.dt) as usize + 2);
+    let mut buf = Vec::with_capacity(names.len());
+    let mut err = None;
+    solve_dense(sys, 0.0, x0, spec.t_end, &method, Output::Every(spec.dt), |t, x| {
+        buf.clear();
+        row(t, x, &mut buf);
+        if let Err(e) = rec.push(&buf) {
+            err.get_or_insert(e);
+        }
+    })?;
+    match err {
+        Some(e) => Err(rec_err(e)),
+        None => Ok(rec),
+    }
+}
+
+/// The uncontrolled plant (`u = 0`) from `spec.x0`: the wing-rock limit cycle.
+pub fn uncontrolled(spec: &RunSpec) -> Result<Recording, SimError> {
+    let sys = Uncontrolled { theta: spec.theta, ..Uncontrolled::default() };
+    run(&sys, spec.x0, spec, &["t", "x1", "x2", "x3", "u"], |t, x, r| {
+        r.extend_from_slice(&[t, x[0], x[1], x[2], 0.0])
+    })
+}
+
+/// The full-information controller with the plant at `spec.theta`.
+pub fn full_information(fi: &FullInformation, spec: &RunSpec) -> Result<Recording, SimError> {
+    let sys = FullInformation { theta: spec.theta, ..*fi };
+    run(&sys, spec.x0, spec, &["t", "x1", "x2", "x3", "u", "zeta"], |t, x, r| {
+        r.extend_from_slice(&[t, x[0], x[1], x[2], sys.control(x), sys.zeta(x)])
+    })
+}
+
+const EST_NAMES: [&str; 5] = ["theta_hat_0", "theta_hat_1", "theta_hat_2", "theta_hat_3", "theta_hat_4"];
+const Z_NAMES: [&str; 5] = ["z_0", "z_1", "z_2", "z_3", "z_4"];
+
+/// Closed loop of the generated [`WingRock`] design with the plant at the true
+/// θ, state `[x1, x2, x3, θ̂0..θ̂4]` (the generated `closed_loop_rhs`).
+#[derive(Clone, Copy, Debug)]
+pub struct IandILoop {
+    /// The generated design (gains).
+    pub design: WingRock,
+    /// True parameters of the plant.
+    pub theta: [f64; 5],
+}
+
+impl OdeSystem for IandILoop {
+    type State = [f64; 8];
+    #[inline(always)]
+    fn rhs(&self, t: f64, xc: &[f64; 8], dx: &mut [f64; 8]) {
+        *dx = self.design.closed_loop_rhs(t, xc, &self.theta, &[], &[]);
+    }
+}
+
+/// Splits `[x, θ̂]`.
+#[inline(always)]
+pub fn split(xc: &[f64; 8]) -> ([f64; 3], [f64; 5]) {
+    ([xc[0], xc[1], xc[2]], [xc[3], xc[4], xc[5], xc[6], xc[7]])
+}
+
+/// The generated I&I design. Channels: `t, x1, x2, x3, u`, `theta_hat_i`,
+/// `z_i = θ̂_i + β_i(x) − θ_i`, `norm_z = |z|`, `psi_z = ψᵀz`.
+pub fn iandi(design: &WingRock, spec: &RunSpec) -> Result<Recording, SimError> {
+    let sys = IandILoop { design: *design, theta: spec.theta };
+    let mut names = vec!["t", "x1", "x2", "x3", "u"];
+    names.extend_from_slice(&EST_NAMES);
+    names.extend_from_slice(&Z_NAMES);
+    names.extend_from_slice(&["norm_z", "psi_z"]);
+    let mut xc0 = [0.0; 8];
+    xc0[..3].copy_from_slice(&spec.x0);
+    xc0[3..].copy_from_slice(&spec.theta_hat0);
+    run(&sys, xc0, spec, &names, |t, xc, r| {
+        let (x, th) = split(xc);
+        let y = WingRock::measure(&x);
+        let u = design.control(&y, &th, &[])[0];
+        let est = design.estimate(&y, &th, &[]);
+        let mut z = [0.0; 5];
+        for i in 0..5 {
+            z[i] = est[i] - spec.theta[i];
+        }
+        r.extend_from_slice(&[t, x[0], x[1], x[2], u]);
+        r.extend_from_slice(&th);
+        r.extend_from_slice(&z);
+        r.push(dot5(&z, &z).sqrt());
+        r.push(dot5(&psi(x[0], x[1]), &z));
+    })
+}
+
+/// The adaptive backstepping comparator. Channels: `t, x1, x2, x3, u`,
+/// `theta_hat_i`, `theta_err_i = θ̂_i − θ_i`.
+pub fn backstepping(bl: &BacksteppingLoop, spec: &RunSpec) -> Result<Recording, SimError> {
+    let sys = BacksteppingLoop { theta: spec.theta, ..*bl };
+    let mut names = vec!["t", "x1", "x2", "x3", "u"];
+    names.extend_from_slice(&EST_NAMES);
+    names.extend_from_slice(&["theta_err_0", "theta_err_1", "theta_err_2", "theta_err_3", "theta_err_4"]);
+    let mut xc0 = [0.0; 8];
+    xc0[..3].copy_from_slice(&spec.x0);
+    xc0[3..].copy_from_slice(&spec.theta_hat0);
+    run(&sys, xc0, spec, &names, |t, xc, r| {
+        let (x, th) = BacksteppingLoop::split(xc);
+        let (u, _) = sys.ctrl.control_update(&x, &th);
+        r.extend_from_slice(&[t, x[0], x[1], x[2], u]);
+        r.extend_from_slice(&th);
+        for i in 0..5 {
+            r.push(th[i] - spec.theta[i]);
+        }
+    })
+}
+
+/// Performance of one run (the table of `iandi reproduce`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Performance {
+    /// Settling time of `x1` into the band `|x1| ≤ 0.02 · |x1(0)|` (s); `None`
+    /// if still outside at the end.
+    pub settling: Option<f64>,
+    /// `max |u|` over the run.
+    pub peak_u: f64,
+    /// `∫ x1² dt` over the run.
+    pub ise: f64,
+    /// `|x1|` at the end.
+    pub final_x1: f64,
+}
+
+/// Band of the settling time: 2 % of `|x1(0)|` (0.008 rad for `x1(0) = 0.4`).
+pub const SETTLING_FRACTION: f64 = 0.02;
+
+/// Measures [`Performance`] from a recording with channels `t, x1, u`.
+pub fn performance(rec: &Recording) -> Result<Performance, metrics::MetricError> {
+    let (Some(t), Some(x1), Some(u)) = (rec.channel("t"), rec.channel("x1"), rec.channel("u"))
+    else {
+        return Err(metrics::MetricError::Undefined("recording needs t, x1, u"));
+    };
+    let band = SETTLING_FRACTION * x1.first().map_or(0.0, |v| v.abs());
+    Ok(Performance {
+        settling: metrics::settling_time(t, x1, 0.0, band)?,
+        peak_u: metrics::peak_abs(t, u)?,
+        ise: metrics::ise(t, x1)?,
+        final_x1: metrics::final_error(t, x1, 0.0)?.abs(),
+    })
+}
