@@ -1,1 +1,136 @@
 //! Traits and data that `design!` expansions implement (owned by the macro, issue #3).
+//!
+//! Every `design! { pub struct Name; ... }` block expands to a struct `Name`
+//! implementing [`Design`], a closed loop `NameLoop` implementing
+//! [`OdeSystem`](crate::OdeSystem), and a `&'static` [`Derivation`] that records
+//! every expression the macro derived (β, ∂β/∂x, w, ż, ζ, ζ̇ remainder, u) as plain
+//! text (parseable by `iandi-expr`) and as LaTeX.
+
+use crate::system::State;
+
+/// One derived expression of a design, as plain text and as LaTeX.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct DerivedLaw {
+    /// Short machine name: `"beta[0]"`, `"dbeta_dx[0][1]"`, `"w[0]"`, `"zdot[1]"`,
+    /// `"zeta"`, `"zeta_remainder"`, `"u"`, ...
+    pub name: &'static str,
+    /// What the expression is, in words (`"update law w = θ̂̇ (u substituted)"`).
+    pub what: &'static str,
+    /// The expression as plain text; `iandi_expr::Ctx::parse` reads it back.
+    pub text: &'static str,
+    /// The expression in LaTeX.
+    pub latex: &'static str,
+}
+
+/// Everything the macro derived and checked for one design.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Derivation {
+    /// The design's type name.
+    pub design: &'static str,
+    /// Symbols used in the texts, with their meaning (`("theta_est_0", "θ̂_0 + β_0(y)")`).
+    pub symbols: &'static [(&'static str, &'static str)],
+    /// The derived expressions, in derivation order.
+    pub laws: &'static [DerivedLaw],
+    /// How invariance of the manifold z = 0 was established (symbolically or numerically).
+    pub invariance: &'static str,
+    /// Structure of ż when it is linear in z (`ż = A z`, symmetry, definiteness), or why not.
+    pub structure: &'static str,
+}
+
+impl Derivation {
+    /// The law called `name` (see [`DerivedLaw::name`]).
+    pub fn get(&self, name: &str) -> Option<&DerivedLaw> {
+        self.laws.iter().find(|l| l.name == name)
+    }
+
+    /// All laws whose name starts with `prefix` (`"w["` gives every component of w).
+    pub fn family<'a>(&'a self, prefix: &'a str) -> impl Iterator<Item = &'a DerivedLaw> + 'a {
+        self.laws.iter().filter(move |l| l.name.starts_with(prefix))
+    }
+}
+
+impl core::fmt::Display for Derivation {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        writeln!(f, "design {}", self.design)?;
+        for (s, m) in self.symbols {
+            writeln!(f, "  symbol {s}: {m}")?;
+        }
+        for l in self.laws {
+            writeln!(f, "  {} = {}    ({})", l.name, l.text, l.what)?;
+        }
+        writeln!(f, "  invariance: {}", self.invariance)?;
+        writeln!(f, "  structure: {}", self.structure)
+    }
+}
+
+/// What every `design!` expansion implements (see `docs/ARCHITECTURE.md` §3).
+///
+/// The array types are `[f64; K]` with `K` the matching `N_*` constant of the
+/// generated struct. Laws read measured signals only: `y` is `Self::measure(x)`.
+pub trait Design {
+    /// Plant state `x` (measured and unmeasured states, declaration order).
+    type State: State;
+    /// Measured part `y` of the state.
+    type Measured: State;
+    /// Control input `u`.
+    type Input: State;
+    /// Estimator state θ̂ (also the shape of θ, z and w).
+    type Estimate: State;
+    /// Uncertain constants that are not estimated (true values).
+    type Uncertain: State;
+    /// References and their declared derivatives.
+    type Reference: State;
+    /// Closed-loop state `[x, θ̂]`.
+    type Closed: State;
+
+    /// The design's name.
+    const NAME: &'static str;
+
+    /// The derivation record.
+    fn derivation() -> &'static Derivation;
+    /// The measured part of the plant state.
+    fn measure(x: &Self::State) -> Self::Measured;
+    /// `θ̂ + β(y, r)`: the estimate every law uses.
+    fn estimate(&self, y: &Self::Measured, theta_hat: &Self::Estimate, r: &Self::Reference)
+        -> Self::Estimate;
+    /// The control law `u(y, θ̂, r)`.
+    fn control(&self, y: &Self::Measured, theta_hat: &Self::Estimate, r: &Self::Reference)
+        -> Self::Input;
+    /// The update law `w = θ̂̇`.
+    fn update(
+        &self,
+        y: &Self::Measured,
+        theta_hat: &Self::Estimate,
+        u: &Self::Input,
+        r: &Self::Reference,
+    ) -> Self::Estimate;
+    /// The design model `ẋ = f(x, u, θ)` (entries of `theta` that belong to
+    /// unmeasured states are ignored: the state itself is used).
+    fn plant(
+        &self,
+        x: &Self::State,
+        u: &Self::Input,
+        theta: &Self::Estimate,
+        uncertain: &Self::Uncertain,
+        r: &Self::Reference,
+    ) -> Self::State;
+    /// Off-manifold dynamics `ż` at true parameters `theta` and error `z`.
+    fn off_manifold(
+        &self,
+        x: &Self::State,
+        theta: &Self::Estimate,
+        z: &Self::Estimate,
+        u: &Self::Input,
+        uncertain: &Self::Uncertain,
+        r: &Self::Reference,
+    ) -> Self::Estimate;
+    /// Closed-loop right-hand side over `[x, θ̂]`.
+    fn closed_loop_rhs(
+        &self,
+        t: f64,
+        xc: &Self::Closed,
+        theta: &Self::Estimate,
+        uncertain: &Self::Uncertain,
+        r: &Self::Reference,
+    ) -> Self::Closed;
+}
