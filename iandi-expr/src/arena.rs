@@ -1,0 +1,317 @@
+//! The arena: nodes, per-node metadata, the hash-consing table and the
+//! structural order that makes canonical forms independent of creation order.
+
+use crate::node::{Id, Node};
+use crate::num::{Num, Rational};
+use std::cmp::Ordering;
+use std::collections::HashMap;
+
+/// Cached facts about a node, computed once when it is interned.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Meta {
+    /// The alphabetically smallest symbol in the node (its "main symbol").
+    pub min_sym: Option<Id>,
+    /// Bloom mask of the symbols in the node (bit `sym.index() % 64`).
+    pub mask: u64,
+}
+
+/// The expression context: an arena of hash-consed nodes plus memo tables for
+/// the derived operations (derivatives, simplification, expansion).
+///
+/// All operations are deterministic: the same sequence of calls produces the
+/// same ids, text and tokens; no hash-map iteration order reaches any output.
+#[derive(Default, Clone)]
+pub struct Ctx {
+    pub(crate) nodes: Vec<Node>,
+    pub(crate) meta: Vec<Meta>,
+    memo: HashMap<Node, Id>,
+    pub(crate) diff_memo: HashMap<(Id, Id), Id>,
+    pub(crate) simplify_memo: HashMap<Id, Id>,
+    pub(crate) expand_memo: HashMap<Id, Id>,
+    pub(crate) fresh_counter: u64,
+}
+
+impl Ctx {
+    /// An empty context.
+    pub fn new() -> Ctx {
+        Ctx::default()
+    }
+
+    /// Read-only view of a node.
+    pub fn node(&self, id: Id) -> &Node {
+        &self.nodes[id.index()]
+    }
+
+    /// Number of distinct nodes created so far.
+    pub fn len(&self) -> usize {
+        self.nodes.len()
+    }
+
+    /// Whether no node was created yet.
+    pub fn is_empty(&self) -> bool {
+        self.nodes.is_empty()
+    }
+
+    /// The name of a symbol node, `None` for any other node.
+    pub fn symbol_name(&self, id: Id) -> Option<&str> {
+        match self.node(id) {
+            Node::Sym(s) => Some(s),
+            _ => None,
+        }
+    }
+
+    /// The value of a numeric node, `None` for any other node.
+    pub fn as_f64(&self, id: Id) -> Option<f64> {
+        match self.node(id) {
+            Node::Num(n) => Some(n.to_f64()),
+            _ => None,
+        }
+    }
+
+    /// The numeric value of a node, if it is a number.
+    pub fn as_num(&self, id: Id) -> Option<Num> {
+        match self.node(id) {
+            Node::Num(n) => Some(*n),
+            _ => None,
+        }
+    }
+
+    /// The exact rational value of a node, if it is one.
+    pub fn as_rational(&self, id: Id) -> Option<Rational> {
+        self.as_num(id).and_then(Num::as_rational)
+    }
+
+    /// Whether the node is the number zero (exact or float). Canonical forms
+    /// make this a complete test for zero only after cancellation happened;
+    /// call [`Ctx::expand`] or [`Ctx::simplify`] first for a stronger test.
+    pub fn is_zero(&self, id: Id) -> bool {
+        matches!(self.node(id), Node::Num(n) if n.is_zero())
+    }
+
+    /// Whether the node is the number one.
+    pub fn is_one(&self, id: Id) -> bool {
+        matches!(self.node(id), Node::Num(n) if n.is_one())
+    }
+
+    pub(crate) fn intern(&mut self, node: Node) -> Id {
+        if let Some(&id) = self.memo.get(&node) {
+            return id;
+        }
+        let id = Id(self.nodes.len() as u32);
+        let meta = self.compute_meta(&node, id);
+        self.nodes.push(node.clone());
+        self.meta.push(meta);
+        self.memo.insert(node, id);
+        id
+    }
+
+    fn compute_meta(&self, node: &Node, id: Id) -> Meta {
+        let mut m = Meta {
+            min_sym: None,
+            mask: 0,
+        };
+        let absorb = |c: Id, m: &mut Meta| {
+            let cm = self.meta[c.index()];
+            m.mask |= cm.mask;
+            m.min_sym = match (m.min_sym, cm.min_sym) {
+                (None, x) | (x, None) => x,
+                (Some(a), Some(b)) => {
+                    if self.sym_str(b) < self.sym_str(a) {
+                        Some(b)
+                    } else {
+                        Some(a)
+                    }
+                }
+            };
+        };
+        match node {
+            Node::Num(_) => {}
+            Node::Sym(_) => {
+                m.min_sym = Some(id);
+                m.mask = 1u64 << (id.0 % 64);
+            }
+            Node::Add { terms, .. } => terms.iter().for_each(|&(t, _)| absorb(t, &mut m)),
+            Node::Mul { factors, .. } => factors.iter().for_each(|&(b, _)| absorb(b, &mut m)),
+            Node::Pow { base, exp } => {
+                absorb(*base, &mut m);
+                absorb(*exp, &mut m);
+            }
+            Node::Func { args, .. } => args.iter().for_each(|&a| absorb(a, &mut m)),
+        }
+        m
+    }
+
+    fn sym_str(&self, id: Id) -> &str {
+        self.symbol_name(id).unwrap_or("")
+    }
+
+    /// Children of a node (terms, bases, arguments), in canonical order.
+    pub fn children(&self, id: Id) -> Vec<Id> {
+        match self.node(id) {
+            Node::Num(_) | Node::Sym(_) => vec![],
+            Node::Add { terms, .. } => terms.iter().map(|t| t.0).collect(),
+            Node::Mul { factors, .. } => factors.iter().map(|f| f.0).collect(),
+            Node::Pow { base, exp } => vec![*base, *exp],
+            Node::Func { args, .. } => args.clone(),
+        }
+    }
+
+    /// Number of distinct nodes reachable from `roots` (the DAG size).
+    pub fn dag_size(&self, roots: &[Id]) -> usize {
+        let mut seen = std::collections::HashSet::new();
+        let mut stack: Vec<Id> = roots.to_vec();
+        while let Some(n) = stack.pop() {
+            if seen.insert(n) {
+                stack.extend(self.children(n));
+            }
+        }
+        seen.len()
+    }
+
+    /// Number of nodes of `roots` written out as trees (no sharing); saturates
+    /// at `u64::MAX`.
+    pub fn tree_size(&self, roots: &[Id]) -> u64 {
+        let mut memo: HashMap<Id, u64> = HashMap::new();
+        roots.iter().fold(0u64, |acc, &r| {
+            acc.saturating_add(self.tree_size_rec(r, &mut memo))
+        })
+    }
+
+    fn tree_size_rec(&self, id: Id, memo: &mut HashMap<Id, u64>) -> u64 {
+        if let Some(&s) = memo.get(&id) {
+            return s;
+        }
+        let s = self.children(id).into_iter().fold(1u64, |acc, c| {
+            acc.saturating_add(self.tree_size_rec(c, memo))
+        });
+        memo.insert(id, s);
+        s
+    }
+
+    // ----- structural order ------------------------------------------------
+
+    fn kind_rank(node: &Node) -> u8 {
+        match node {
+            Node::Num(_) => 0,
+            Node::Func { .. } => 1,
+            Node::Sym(_) => 2,
+            Node::Pow { .. } => 3,
+            Node::Mul { .. } => 4,
+            Node::Add { .. } => 5,
+        }
+    }
+
+    /// Total structural order of nodes used for factors of products: numbers,
+    /// then by main (alphabetically first) symbol, then functions before
+    /// symbols before powers, products and sums, then structurally.
+    pub(crate) fn cmp_base(&self, a: Id, b: Id) -> Ordering {
+        if a == b {
+            return Ordering::Equal;
+        }
+        let (na, nb) = (self.node(a), self.node(b));
+        match (na, nb) {
+            (Node::Num(x), Node::Num(y)) => return x.total_cmp(*y),
+            (Node::Num(_), _) => return Ordering::Less,
+            (_, Node::Num(_)) => return Ordering::Greater,
+            _ => {}
+        }
+        let sa = self.meta[a.index()].min_sym.map(|s| self.sym_str(s));
+        let sb = self.meta[b.index()].min_sym.map(|s| self.sym_str(s));
+        let o = sa
+            .cmp(&sb)
+            .then(Self::kind_rank(na).cmp(&Self::kind_rank(nb)));
+        if o != Ordering::Equal {
+            return o;
+        }
+        match (na, nb) {
+            (Node::Sym(x), Node::Sym(y)) => x.cmp(y),
+            (Node::Func { func: f, args: x }, Node::Func { func: g, args: y }) => f
+                .cmp(g)
+                .then_with(|| self.cmp_lists(x.iter().copied(), y.iter().copied())),
+            (Node::Pow { base: b1, exp: e1 }, Node::Pow { base: b2, exp: e2 }) => self
+                .cmp_base(*b1, *b2)
+                .then_with(|| self.cmp_base(*e1, *e2)),
+            (
+                Node::Mul {
+                    coeff: c1,
+                    factors: f1,
+                },
+                Node::Mul {
+                    coeff: c2,
+                    factors: f2,
+                },
+            ) => self
+                .cmp_factor_lists(f1, f2)
+                .then_with(|| c1.total_cmp(*c2)),
+            (
+                Node::Add {
+                    constant: k1,
+                    terms: t1,
+                },
+                Node::Add {
+                    constant: k2,
+                    terms: t2,
+                },
+            ) => {
+                for (x, y) in t1.iter().zip(t2.iter()) {
+                    let o = self.cmp_term(x.0, y.0).then_with(|| x.1.total_cmp(y.1));
+                    if o != Ordering::Equal {
+                        return o;
+                    }
+                }
+                t1.len().cmp(&t2.len()).then_with(|| k1.total_cmp(*k2))
+            }
+            _ => Ordering::Equal,
+        }
+    }
+
+    fn cmp_lists(
+        &self,
+        mut a: impl Iterator<Item = Id>,
+        mut b: impl Iterator<Item = Id>,
+    ) -> Ordering {
+        loop {
+            match (a.next(), b.next()) {
+                (None, None) => return Ordering::Equal,
+                (None, Some(_)) => return Ordering::Less,
+                (Some(_), None) => return Ordering::Greater,
+                (Some(x), Some(y)) => {
+                    let o = self.cmp_base(x, y);
+                    if o != Ordering::Equal {
+                        return o;
+                    }
+                }
+            }
+        }
+    }
+
+    fn cmp_factor_lists(&self, a: &[(Id, Rational)], b: &[(Id, Rational)]) -> Ordering {
+        for (x, y) in a.iter().zip(b.iter()) {
+            let o = self.cmp_base(x.0, y.0).then(x.1.cmp(&y.1));
+            if o != Ordering::Equal {
+                return o;
+            }
+        }
+        a.len().cmp(&b.len())
+    }
+
+    /// Order of terms in a sum: compare as factor lists (a non-product is the
+    /// list `[(t, 1)]`), so `x` comes before `x^2` and before `x*y`.
+    pub(crate) fn cmp_term(&self, a: Id, b: Id) -> Ordering {
+        if a == b {
+            return Ordering::Equal;
+        }
+        let one = [(a, Rational::ONE)];
+        let two = [(b, Rational::ONE)];
+        let fa: &[(Id, Rational)] = match self.node(a) {
+            Node::Mul { factors, .. } => factors,
+            _ => &one,
+        };
+        let fb: &[(Id, Rational)] = match self.node(b) {
+            Node::Mul { factors, .. } => factors,
+            _ => &two,
+        };
+        self.cmp_factor_lists(fa, fb)
+            .then_with(|| self.cmp_base(a, b))
+    }
+}

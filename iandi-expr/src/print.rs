@@ -1,0 +1,213 @@
+//! Plain infix text. [`Ctx::parse`] reads it back to the same node.
+//!
+//! Syntax: `+ - * / ^` with mathematical precedence (`^` right-associative and
+//! tighter than unary minus), integers and `p/q` are exact, floats are printed
+//! with Rust's shortest round-trip formatting (always with `.` or `e`), powers
+//! `1/2` print as `sqrt(..)`, negative powers as division, functions as in the
+//! DSL: `abs sign sqrt exp ln sin cos tan atan atan2 asin acos tanh min max
+//! sat ite(a < b, t, e)`. Sums print their terms in
+//! canonical order, then the constant.
+
+use crate::arena::Ctx;
+use crate::node::{Func, Id, Node};
+use crate::num::{Num, Rational};
+
+/// Precedence of a printed fragment (higher binds tighter).
+#[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Debug)]
+pub(crate) enum Prec {
+    Sum = 1,
+    Neg = 2,
+    Product = 3,
+    Power = 4,
+    Atom = 5,
+}
+
+pub(crate) fn float_text(f: f64) -> String {
+    if f.is_nan() {
+        "nan".into()
+    } else if f.is_infinite() {
+        if f > 0.0 {
+            "inf".into()
+        } else {
+            "-inf".into()
+        }
+    } else {
+        let s = format!("{f:?}");
+        if s.contains('.') || s.contains('e') || s.contains("inf") || s.contains("NaN") {
+            s
+        } else {
+            format!("{s}.0")
+        }
+    }
+}
+
+impl Ctx {
+    /// Plain text that [`Ctx::parse`] reads back to the same node.
+    pub fn to_text(&self, e: Id) -> String {
+        self.text(e).0
+    }
+
+    fn wrap(&self, e: Id, min: Prec) -> String {
+        let (s, p) = self.text(e);
+        if p < min {
+            format!("({s})")
+        } else {
+            s
+        }
+    }
+
+    pub(crate) fn num_text(n: Num) -> (String, Prec) {
+        match n {
+            Num::Rat(r) => {
+                let p = if r.is_negative() {
+                    Prec::Neg
+                } else if r.is_integer() {
+                    Prec::Atom
+                } else {
+                    Prec::Product
+                };
+                (r.to_string(), p)
+            }
+            Num::Float(f) => {
+                let p = if f < 0.0 { Prec::Neg } else { Prec::Atom };
+                (float_text(f), p)
+            }
+        }
+    }
+
+    fn text(&self, e: Id) -> (String, Prec) {
+        match self.node(e) {
+            Node::Num(n) => Self::num_text(*n),
+            Node::Sym(s) => (s.to_string(), Prec::Atom),
+            Node::Add { constant, terms } => {
+                let mut out = String::new();
+                for &(t, c) in terms {
+                    let neg = c.is_negative();
+                    let (body, _) = self.product_text(c.abs(), &self.factors_of(t));
+                    if out.is_empty() {
+                        if neg {
+                            out.push('-');
+                        }
+                    } else {
+                        out.push_str(if neg { " - " } else { " + " });
+                    }
+                    out.push_str(&body);
+                }
+                if !constant.is_zero() {
+                    let (k, _) = Self::num_text(constant.abs());
+                    out.push_str(if constant.is_negative() { " - " } else { " + " });
+                    out.push_str(&k);
+                }
+                (out, Prec::Sum)
+            }
+            Node::Mul { coeff, factors } => {
+                let (body, p) = self.product_text(coeff.abs(), factors);
+                if coeff.is_negative() {
+                    (format!("-{body}"), Prec::Neg)
+                } else {
+                    (body, p)
+                }
+            }
+            Node::Pow { base, exp } => (
+                format!(
+                    "{}^{}",
+                    self.wrap(*base, Prec::Atom),
+                    self.wrap(*exp, Prec::Atom)
+                ),
+                Prec::Power,
+            ),
+            Node::Func { func, args } => {
+                let parts: Vec<String> = args.iter().map(|&a| self.text(a).0).collect();
+                let s = match func {
+                    Func::Ite(c) => format!(
+                        "ite({} {} {}, {}, {})",
+                        parts[0],
+                        c.symbol(),
+                        parts[1],
+                        parts[2],
+                        parts[3]
+                    ),
+                    f => format!("{}({})", f.name(), parts.join(", ")),
+                };
+                (s, Prec::Atom)
+            }
+        }
+    }
+
+    fn power_text(&self, b: Id, e: Rational) -> (String, Prec) {
+        if e.is_one() {
+            let (s, p) = self.text(b);
+            return if p <= Prec::Neg {
+                (format!("({s})"), Prec::Atom)
+            } else {
+                (s, p)
+            };
+        }
+        if e == Rational::HALF {
+            return (format!("sqrt({})", self.text(b).0), Prec::Atom);
+        }
+        let base = self.wrap(b, Prec::Atom);
+        let ex = if e.is_integer() && !e.is_negative() {
+            e.to_string()
+        } else {
+            format!("({e})")
+        };
+        (format!("{base}^{ex}"), Prec::Power)
+    }
+
+    /// `coeff * Π b^e` with a non-negative coefficient, negative powers as a
+    /// denominator.
+    fn product_text(&self, coeff: Num, factors: &[(Id, Rational)]) -> (String, Prec) {
+        let mut num: Vec<(String, Prec)> = Vec::new();
+        let mut den: Vec<(String, Prec)> = Vec::new();
+        match coeff {
+            Num::Rat(r) => {
+                if r.numer() != 1 {
+                    num.push((r.numer().to_string(), Prec::Atom));
+                }
+                if r.denom() != 1 {
+                    den.push((r.denom().to_string(), Prec::Atom));
+                }
+            }
+            Num::Float(f) => {
+                if f != 1.0 {
+                    num.push((float_text(f), Prec::Atom));
+                }
+            }
+        }
+        for &(b, e) in factors {
+            if e.is_negative() {
+                den.push(self.power_text(b, e.neg()));
+            } else {
+                num.push(self.power_text(b, e));
+            }
+        }
+        let (mut s, mut p) = match num.len() {
+            0 => ("1".to_string(), Prec::Atom),
+            1 => num.pop().unwrap_or(("1".into(), Prec::Atom)),
+            _ => (
+                num.iter()
+                    .map(|x| x.0.as_str())
+                    .collect::<Vec<_>>()
+                    .join("*"),
+                Prec::Product,
+            ),
+        };
+        if !den.is_empty() {
+            let d = if den.len() == 1 && den[0].1 >= Prec::Power {
+                den[0].0.clone()
+            } else {
+                format!(
+                    "({})",
+                    den.iter()
+                        .map(|x| x.0.as_str())
+                        .collect::<Vec<_>>()
+                        .join("*")
+                )
+            };
+            s = format!("{s}/{d}");
+            p = Prec::Product;
+        }
+        (s, p)
+    }
+}

@@ -1,0 +1,373 @@
+//! Simplification, expansion, factoring of common factors and trigonometric
+//! simplification. All are memoised or linear in the DAG size per call.
+//!
+//! The canonical constructors already fold constants, collect like terms and
+//! factors and apply the `abs`/`sign` product rules (see `construct.rs`).
+//! [`Ctx::simplify`] rebuilds bottom-up (so substituted or differentiated
+//! expressions get those rules everywhere) and adds the Pythagorean rule
+//! `c1*M*sin(u)^2 + c2*M*cos(u)^2 = c1*M + (c2 - c1)*M*cos(u)^2` (so
+//! `a*sin(t)^2 + a*cos(t)^2 = a`).
+
+use crate::arena::Ctx;
+use crate::node::{Func, Id, Node};
+use crate::num::{Num, Rational};
+use std::collections::HashMap;
+
+impl Ctx {
+    /// Simplify (see the module docs). Memoised; idempotent on its results.
+    pub fn simplify(&mut self, e: Id) -> Id {
+        if let Some(&r) = self.simplify_memo.get(&e) {
+            return r;
+        }
+        let kids = self.children(e);
+        let new: Vec<Id> = kids.iter().map(|&k| self.simplify(k)).collect();
+        let mut r = if new == kids {
+            e
+        } else {
+            self.rebuild(e, &new)
+        };
+        if matches!(self.node(r), Node::Add { .. }) {
+            r = self.pythagoras(r);
+        }
+        self.simplify_memo.insert(e, r);
+        r
+    }
+
+    /// The factors of a term: a product's `(base, exponent)` list, or `[(t, 1)]`.
+    pub(crate) fn factors_of(&self, t: Id) -> Vec<(Id, Rational)> {
+        match self.node(t) {
+            Node::Mul { factors, .. } => factors.clone(),
+            _ => vec![(t, Rational::ONE)],
+        }
+    }
+
+    /// Apply the Pythagorean rule to a sum until it no longer applies.
+    fn pythagoras(&mut self, e: Id) -> Id {
+        let mut cur = e;
+        for _ in 0..64 {
+            let (constant, terms) = match self.node(cur) {
+                Node::Add { constant, terms } => (*constant, terms.clone()),
+                _ => return cur,
+            };
+            if !terms.iter().any(|&(t, _)| self.has_sin_sq(t)) {
+                return cur;
+            }
+            let index: HashMap<Id, usize> = terms
+                .iter()
+                .enumerate()
+                .map(|(i, &(t, _))| (t, i))
+                .collect();
+            let mut found = None;
+            'outer: for (i, &(t, _)) in terms.iter().enumerate() {
+                let fs = self.factors_of(t);
+                for (k, &(b, ex)) in fs.iter().enumerate() {
+                    let u = match self.node(b) {
+                        Node::Func {
+                            func: Func::Sin,
+                            args,
+                        } if ex.is_integer() && ex.numer() >= 2 => args[0],
+                        _ => continue,
+                    };
+                    let mut cof = fs.clone();
+                    cof[k].1 = Rational::int(ex.numer() - 2);
+                    let m = self.finish_mul(Num::ONE, cof.clone());
+                    let c = self.cos(u);
+                    cof.push((c, Rational::int(2)));
+                    let partner = self.finish_mul(Num::ONE, cof);
+                    if let Some(&j) = index.get(&partner) {
+                        found = Some((i, j, m, partner));
+                        break 'outer;
+                    }
+                }
+            }
+            let Some((i, j, m, partner)) = found else {
+                return cur;
+            };
+            let (ci, cj) = (terms[i].1, terms[j].1);
+            let k = self.num(constant);
+            let mut pairs: Vec<(Num, Id)> = vec![(Num::ONE, k)];
+            for (n, &(t, c)) in terms.iter().enumerate() {
+                if n != i && n != j {
+                    pairs.push((c, t));
+                }
+            }
+            pairs.push((ci, m));
+            pairs.push((cj.sub(ci), partner));
+            cur = self.linear_combination(&pairs);
+        }
+        cur
+    }
+
+    fn has_sin_sq(&self, t: Id) -> bool {
+        let check = |b: Id, e: Rational| {
+            e.is_integer()
+                && e.numer() >= 2
+                && matches!(
+                    self.node(b),
+                    Node::Func {
+                        func: Func::Sin,
+                        ..
+                    }
+                )
+        };
+        match self.node(t) {
+            Node::Mul { factors, .. } => factors.iter().any(|&(b, e)| check(b, e)),
+            _ => false,
+        }
+    }
+
+    /// The summands of `e` as separate nodes (`coefficient * term` each, and the
+    /// constant if nonzero).
+    pub fn summands(&mut self, e: Id) -> Vec<Id> {
+        match self.node(e).clone() {
+            Node::Add { constant, terms } => {
+                let mut out = Vec::with_capacity(terms.len() + 1);
+                if !constant.is_zero() {
+                    out.push(self.num(constant));
+                }
+                for (t, c) in terms {
+                    out.push(self.scale(c, t));
+                }
+                out
+            }
+            _ => vec![e],
+        }
+    }
+
+    /// Distribute products and positive integer powers over sums, everywhere
+    /// (also inside function arguments). Memoised.
+    pub fn expand(&mut self, e: Id) -> Id {
+        if let Some(&r) = self.expand_memo.get(&e) {
+            return r;
+        }
+        let r = match self.node(e).clone() {
+            Node::Num(_) | Node::Sym(_) => e,
+            Node::Add { .. } => {
+                let kids = self.children(e);
+                let new: Vec<Id> = kids.iter().map(|&k| self.expand(k)).collect();
+                self.rebuild(e, &new)
+            }
+            Node::Mul { coeff, factors } => {
+                let mut acc = vec![self.num(coeff)];
+                for (b, ex) in factors {
+                    let be = self.expand(b);
+                    let is_sum = matches!(self.node(be), Node::Add { .. });
+                    match ex.as_integer() {
+                        Some(n) if n > 0 && is_sum => {
+                            let parts = self.summands(be);
+                            for _ in 0..n {
+                                acc = self.distribute(&acc, &parts);
+                            }
+                        }
+                        _ => {
+                            let p = self.pow_rat(be, ex);
+                            let parts = self.summands(p);
+                            acc = self.distribute(&acc, &parts);
+                        }
+                    }
+                }
+                self.add(&acc)
+            }
+            Node::Pow { base, exp } => {
+                let b = self.expand(base);
+                let x = self.expand(exp);
+                self.pow(b, x)
+            }
+            Node::Func { func, args } => {
+                let new: Vec<Id> = args.iter().map(|&a| self.expand(a)).collect();
+                self.apply(func, &new)
+            }
+        };
+        self.expand_memo.insert(e, r);
+        r
+    }
+
+    fn distribute(&mut self, a: &[Id], b: &[Id]) -> Vec<Id> {
+        let mut out = Vec::with_capacity(a.len() * b.len());
+        for &x in a {
+            for &y in b {
+                let p = self.mul(&[x, y]);
+                if matches!(self.node(p), Node::Add { .. }) {
+                    let s = self.summands(p);
+                    out.extend(s);
+                } else if !self.is_zero(p) {
+                    out.push(p);
+                }
+            }
+        }
+        out
+    }
+
+    /// Pull factors common to every term of a sum out of it, recursively:
+    /// `s1^2*cos(z) + s2^2*cos(z) -> cos(z)*(s1^2 + s2^2)`. Only symbolic
+    /// factors with positive exponents are pulled out (numeric content stays
+    /// inside: a number times a single sum is always distributed).
+    pub fn factor_terms(&mut self, e: Id) -> Id {
+        let kids = self.children(e);
+        let new: Vec<Id> = kids.iter().map(|&k| self.factor_terms(k)).collect();
+        let r = if new == kids {
+            e
+        } else {
+            self.rebuild(e, &new)
+        };
+        let (constant, terms) = match self.node(r) {
+            Node::Add { constant, terms } => (*constant, terms.clone()),
+            _ => return r,
+        };
+        if !constant.is_zero() {
+            return r;
+        }
+        let mut common: Vec<(Id, Rational)> = self
+            .factors_of(terms[0].0)
+            .into_iter()
+            .filter(|f| !f.1.is_negative())
+            .collect();
+        for &(t, _) in &terms[1..] {
+            let fs = self.factors_of(t);
+            common = common
+                .into_iter()
+                .filter_map(|(b, e)| {
+                    fs.iter()
+                        .find(|f| f.0 == b && !f.1.is_negative())
+                        .map(|f| (b, e.min(f.1)))
+                })
+                .collect();
+            if common.is_empty() {
+                return r;
+            }
+        }
+        let common_id = self.finish_mul(Num::ONE, common.clone());
+        let inv: Vec<(Id, Rational)> = common.iter().map(|&(b, e)| (b, e.neg())).collect();
+        let inv_id = self.finish_mul(Num::ONE, inv);
+        let mut rest = Vec::with_capacity(terms.len());
+        for (t, c) in terms {
+            let q = self.mul(&[t, inv_id]);
+            rest.push((c, q));
+        }
+        let inner = self.linear_combination(&rest);
+        self.mul(&[common_id, inner])
+    }
+
+    /// Trigonometric simplification: expand `sin`/`cos` of sums (angle
+    /// addition), expand, rewrite `cos(u)^2 -> 1 - sin(u)^2`, expand again,
+    /// pull out common factors; returns the smallest (by tree size) of that
+    /// result and the plain [`Ctx::simplify`] result (ties keep the latter).
+    pub fn trig_simplify(&mut self, e: Id) -> Id {
+        let plain = self.simplify(e);
+        let mut memo = HashMap::new();
+        let a = self.expand_trig(plain, &mut memo);
+        let a = self.expand(a);
+        let mut memo2 = HashMap::new();
+        let b = self.cos2_to_sin2(a, &mut memo2);
+        let b = self.expand(b);
+        let b = self.simplify(b);
+        let b = self.factor_terms(b);
+        let plain_f = self.factor_terms(plain);
+        let mut best = plain;
+        for cand in [plain_f, b] {
+            if self.tree_size(&[cand]) < self.tree_size(&[best]) {
+                best = cand;
+            }
+        }
+        best
+    }
+
+    fn expand_trig(&mut self, e: Id, memo: &mut HashMap<Id, Id>) -> Id {
+        if let Some(&r) = memo.get(&e) {
+            return r;
+        }
+        let kids = self.children(e);
+        let new: Vec<Id> = kids.iter().map(|&k| self.expand_trig(k, memo)).collect();
+        let r0 = if new == kids {
+            e
+        } else {
+            self.rebuild(e, &new)
+        };
+        let r = match self.node(r0).clone() {
+            Node::Func {
+                func: f @ (Func::Sin | Func::Cos),
+                args,
+            } => match self.split_sum(args[0]) {
+                Some((a, b)) => {
+                    let (sa, ca) = (self.sin(a), self.cos(a));
+                    let (sb, cb) = (self.sin(b), self.cos(b));
+                    let (sa, ca) = (self.expand_trig(sa, memo), self.expand_trig(ca, memo));
+                    let (sb, cb) = (self.expand_trig(sb, memo), self.expand_trig(cb, memo));
+                    if f == Func::Sin {
+                        let p = self.mul(&[sa, cb]);
+                        let q = self.mul(&[ca, sb]);
+                        self.add(&[p, q])
+                    } else {
+                        let p = self.mul(&[ca, cb]);
+                        let q = self.mul(&[sa, sb]);
+                        self.sub(p, q)
+                    }
+                }
+                None => r0,
+            },
+            _ => r0,
+        };
+        memo.insert(e, r);
+        r
+    }
+
+    /// `a + b` split of a sum with at least two symbolic terms: the first term
+    /// and the rest (with the constant).
+    fn split_sum(&mut self, u: Id) -> Option<(Id, Id)> {
+        let (constant, terms) = match self.node(u) {
+            Node::Add { constant, terms } if terms.len() >= 2 => (*constant, terms.clone()),
+            _ => return None,
+        };
+        let first = self.scale(terms[0].1, terms[0].0);
+        let k = self.num(constant);
+        let mut pairs = vec![(Num::ONE, k)];
+        pairs.extend(terms[1..].iter().map(|&(t, c)| (c, t)));
+        let rest = self.linear_combination(&pairs);
+        Some((first, rest))
+    }
+
+    fn cos2_to_sin2(&mut self, e: Id, memo: &mut HashMap<Id, Id>) -> Id {
+        if let Some(&r) = memo.get(&e) {
+            return r;
+        }
+        let r = match self.node(e).clone() {
+            Node::Mul { coeff, factors } => {
+                let mut parts = vec![self.num(coeff)];
+                for (b, ex) in factors {
+                    let nb = self.cos2_to_sin2(b, memo);
+                    match (self.node(nb).clone(), ex.as_integer()) {
+                        (
+                            Node::Func {
+                                func: Func::Cos,
+                                args,
+                            },
+                            Some(k),
+                        ) if k >= 2 => {
+                            let s = self.sin(args[0]);
+                            let s2 = self.powi(s, 2);
+                            let one = self.one();
+                            let c2 = self.sub(one, s2);
+                            parts.push(self.powi(c2, k / 2));
+                            if k % 2 == 1 {
+                                parts.push(nb);
+                            }
+                        }
+                        _ => parts.push(self.pow_rat(nb, ex)),
+                    }
+                }
+                self.mul(&parts)
+            }
+            _ => {
+                let kids = self.children(e);
+                let new: Vec<Id> = kids.iter().map(|&k| self.cos2_to_sin2(k, memo)).collect();
+                if new == kids {
+                    e
+                } else {
+                    self.rebuild(e, &new)
+                }
+            }
+        };
+        memo.insert(e, r);
+        r
+    }
+}
