@@ -8,6 +8,7 @@
 //! - [`record`]: [`Recording`] with named channels and CSV export;
 //!   [`metrics`]: settling time, overshoot, IAE, ISE, peak, final error.
 //! - [`plot`]: [`Figure`]s (SVG/PNG) for papers.
+//! - [`sweep`](mod@sweep): parallel Monte-Carlo / grid runs with deterministic seeds.
 //!
 //! Generated code (from [`design!`]) names only paths re-exported here.
 #![forbid(unsafe_code)]
@@ -20,6 +21,7 @@ pub mod integrate;
 pub mod metrics;
 pub mod plot;
 pub mod record;
+pub mod sweep;
 pub mod system;
 pub mod tableau;
 
@@ -38,5 +40,6 @@ pub use integrate::{
 pub use metrics::MetricError;
 pub use plot::{Figure, Line, Panel, PlotError, Style};
 pub use record::{RecordError, Recording};
+pub use sweep::{linspace, sweep, Grid, Rng, Summary, SweepReport};
 pub use system::{OdeSystem, State};
 pub use tableau::ButcherTableau;

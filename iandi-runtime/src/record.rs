@@ -223,10 +223,11 @@ impl Recording {
         let mut next = t_first;
         let mut j = 0u64;
         for (i, &ti) in t.iter().enumerate() {
-            if ti >= next {
+            // (a relative slack of 1e-9·dt absorbs rounding in sampled times)
+            if ti >= next - 1e-9 * dt {
                 keep.push(i);
                 // next grid instant strictly after ti
-                let jj = ((ti - t_first) / dt).floor() as u64 + 1;
+                let jj = ((ti - t_first) / dt + 1e-9).floor() as u64 + 1;
                 j = jj.max(j + 1);
                 next = t_first + j as f64 * dt;
             }
