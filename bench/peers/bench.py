@@ -186,13 +186,26 @@ def generate_and_compile(f):
         ["gcc", *CFLAGS, f"-DFN={name}", f'-DGEN_C="{src}"', str(HERE / "harness.c"), "-o", str(exe), "-lm"],
         check=True,
     )
+    exe_nofma = BUILD / f"h_{name}_nofma"
+    subprocess.run(
+        ["gcc", *CFLAGS, "-ffp-contract=off", f"-DFN={name}", f'-DGEN_C="{src}"', str(HERE / "harness.c"), "-o", str(exe_nofma), "-lm"],
+        check=True,
+    )
     lines = sum(1 for _ in open(src))
-    return {"c_file": str(src.relative_to(HERE)), "c_lines": lines, "so": so, "exe": exe, "n_instructions": f.n_instructions()}
+    return {
+        "c_file": str(src.relative_to(HERE)),
+        "c_lines": lines,
+        "so": so,
+        "exe": exe,
+        "exe_nofma": exe_nofma,
+        "n_instructions": f.n_instructions(),
+    }
 
 
 # ------------------------------------------------------------------- stage 3
-def agreement(system, d, p_value, variants, compiled, hand, pts):
-    """Max normwise relative difference of each peer against the 40-digit SymPy value."""
+def agreement(system, d, p_value, variants, compiled, hand, pts, batch_peers=None):
+    """Max normwise relative difference of each peer against the 40-digit SymPy value.
+    `batch_peers`: name -> array (len(pts), n) of outputs computed elsewhere (hand-written Rust)."""
     lam = cl.lambdify(d, p_value)
     peers = {"sympy_lambdify": lambda x: np.array(lam(x), dtype=float), "numpy_hand": lambda x: hand(0.0, x)}
     for key, f in variants.items():
@@ -204,6 +217,9 @@ def agreement(system, d, p_value, variants, compiled, hand, pts):
         else:
             peers[f"casadi_{key}"] = lambda x, f=f, pv=pv: np.array(f(x, pv)).ravel()
             peers[f"gen_c_{key}"] = lambda x, e=ext, pv=pv: np.array(e(x, pv)).ravel()
+    for name, arr in (batch_peers or {}).items():
+        rows = {tuple(x): r for x, r in zip(map(tuple, pts), arr)}
+        peers[name] = lambda x, rows=rows: rows[tuple(x)]
     worst = {k: 0.0 for k in peers}
     worst_comp = {k: 0.0 for k in peers}
     for x in pts:
@@ -219,6 +235,37 @@ def agreement(system, d, p_value, variants, compiled, hand, pts):
     if not ok:
         raise SystemExit(f"peers disagree on {system} beyond {TOL}: {worst}")
     return {"points": len(pts), "tol_normwise_rel": TOL, "max_normwise_rel_err": worst, "max_componentwise_err_rel_or_abs_below_1": worst_comp}
+
+
+# ------------------------------------------------------------- hand-written Rust
+RUST_DIR = HERE.parent / "handwritten"
+RUST_FLAVOURS = {"native": "-C target-cpu=native", "generic": ""}
+
+
+def build_rust():
+    """Build bench/handwritten (no dependencies; --offline) for each flavour; {} if cargo is missing."""
+    exes = {}
+    if subprocess.run(["sh", "-c", "command -v cargo"], capture_output=True).returncode != 0:
+        log("cargo not found: hand-written Rust baselines skipped")
+        return exes
+    for flav, flags in RUST_FLAVOURS.items():
+        env = dict(os.environ, CARGO_TARGET_DIR=str(BUILD / f"rust-{flav}"), RUSTFLAGS=flags)
+        subprocess.run(["cargo", "build", "--release", "--offline", "--quiet"], cwd=RUST_DIR, env=env, check=True)
+        exes[flav] = BUILD / f"rust-{flav}" / "release" / "rhs_timing"
+    return exes
+
+
+def rust_eval(exe, system, pts, nout):
+    ptsf, outf = BUILD / f"rust_eval_{system}.bin", BUILD / f"rust_eval_{system}.out"
+    np.ascontiguousarray(pts, dtype=np.float64).tofile(ptsf)
+    subprocess.run([str(exe), system, str(ptsf), str(len(pts)), "eval", str(outf)], check=True)
+    return np.fromfile(outf, dtype=np.float64).reshape(len(pts), nout)
+
+
+def rust_cmd(exe, system, pts, n, mode):
+    ptsf = BUILD / f"rust_pts_{system}.bin"
+    np.ascontiguousarray(pts, dtype=np.float64).tofile(ptsf)
+    return [str(exe), system, str(ptsf), str(len(pts)), str(n), "{reps}", mode]
 
 
 # ------------------------------------------------------------------- stage 4
@@ -269,21 +316,42 @@ def reference_json(wr, bo, rng):
 
 
 # ------------------------------------------------------------------- stage 5
-def time_generated_c(info, pts, params, n, reps, mode):
+def c_cmd(info, pts, params, n, mode, exe_key="exe"):
+    """Command line for harness.c; the repetition count is filled in by run_interleaved."""
     ptsf = BUILD / f"pts_{info['name']}.bin"
     np.ascontiguousarray(pts, dtype=np.float64).tofile(ptsf)
     parf = "-"
     if params is not None:
         parf = BUILD / f"par_{info['name']}.bin"
         np.asarray(params, dtype=np.float64).tofile(parf)
-    cmd = [str(info["exe"]), str(ptsf), str(len(pts)), str(pts.shape[1]), str(pts.shape[1]), str(parf), str(n), str(reps), mode]
-    r = subprocess.run(cmd, capture_output=True, text=True, check=True)
-    res = json.loads(r.stdout)
-    s = stats(res["ns_per_eval"])
-    s["checksum"] = res["checksum"]
-    s["N_per_rep"] = n
-    s["command"] = " ".join(str(c).replace(str(HERE) + "/", "") for c in cmd)
-    return s
+    return [str(info[exe_key]), str(ptsf), str(len(pts)), str(pts.shape[1]), str(pts.shape[1]), str(parf), str(n), "{reps}", mode]
+
+
+def run_interleaved(cmds, rounds, seed=0):
+    """Run every command once per round (one warm-up + one timed repetition per process),
+    in a fresh random order each round, so that load from other processes on this shared
+    machine hits all contenders alike.  Returns key -> stats (+ the per-round samples)."""
+    rng = np.random.default_rng(seed)
+    keys = list(cmds)
+    samples = {k: [] for k in keys}
+    checks = {}
+    for _ in range(rounds):
+        for idx in rng.permutation(len(keys)):
+            k = keys[idx]
+            cmd = [c.replace("{reps}", "1") for c in cmds[k]]
+            r = subprocess.run(cmd, capture_output=True, text=True, check=True)
+            res = json.loads(r.stdout)
+            samples[k].extend(res["ns_per_eval"])
+            checks[k] = res["checksum"]
+    out = {}
+    for k in keys:
+        st = stats(samples[k])
+        st["samples"] = samples[k]
+        st["checksum"] = checks[k]
+        st["N_per_rep"] = int(cmds[k][-3])
+        st["command"] = " ".join(str(c).replace(str(HERE) + "/", "") for c in cmds[k]).replace("{reps}", "REPS")
+        out[k] = st
+    return out
 
 
 def time_python_call(f, x, number, repeat):
@@ -421,10 +489,10 @@ def integrate_runs(wr_ad_const, wr_sympy_const, reps_cvodes, reps_scipy):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true", help="few repetitions (smoke test)")
-    ap.add_argument("--check-points", type=int, default=128)
+    ap.add_argument("--check-points", type=int, default=128, help="a power of two")
     args = ap.parse_args()
     BUILD.mkdir(exist_ok=True)
-    reps_c, n_c = (5, 200_000) if args.quick else (31, 5_000_000)
+    reps_c, n_c = (3, 200_000) if args.quick else (21, 2_000_000)
     reps_cv, reps_sp = (3, 2) if args.quick else (25, 7)
 
     result = {"machine": machine(), "notes": []}
@@ -444,27 +512,78 @@ def main():
             compiled[system][key] = info
     log("generated and compiled", {s: {k: v["n_instructions"] for k, v in c.items()} for s, c in compiled.items()})
 
+    rust_exes = build_rust()
     wr_pts = cl.wing_rock_points(rng, args.check_points)
     bo_pts = cl.boost_points(rng, args.check_points)
+    wr_rust, bo_rust = {}, {}
+    for flav, exe in rust_exes.items():
+        wr_rust[f"rust_hand_careful_{flav}"] = rust_eval(exe, "wing_rock", wr_pts, 8)
+        wr_rust[f"rust_hand_literal_{flav}"] = rust_eval(exe, "wing_rock_literal", wr_pts, 8)
+        bo_rust[f"rust_hand_{flav}"] = rust_eval(exe, "boost", bo_pts, 4)
     result["agreement"] = {
-        "wing_rock": agreement("wing_rock", wr, cl.WING_P, variants["wing_rock"], compiled["wing_rock"], cl.wing_rock_numpy(), wr_pts),
-        "boost": agreement("boost", bo, cl.BOOST_P, variants["boost"], compiled["boost"], cl.boost_numpy(), bo_pts),
+        "wing_rock": agreement(
+            "wing_rock", wr, cl.WING_P, variants["wing_rock"], compiled["wing_rock"], cl.wing_rock_numpy(), wr_pts, wr_rust
+        ),
+        "boost": agreement("boost", bo, cl.BOOST_P, variants["boost"], compiled["boost"], cl.boost_numpy(), bo_pts, bo_rust),
     }
     reference_json(wr, bo, np.random.default_rng(7))
 
-    # Generated C timings.
-    result["generated_c"] = {}
+    # Generated C and hand-written Rust, same points, interleaved rounds.
     time_pts = {"wing_rock": cl.wing_rock_points(np.random.default_rng(1), 256), "boost": cl.boost_points(np.random.default_rng(2), 256)}
     pvals = {"wing_rock": cl.WING_P, "boost": cl.BOOST_P}
+    cmds = {}
+    for system, c in compiled.items():
+        for key, info in c.items():
+            params = None if key.endswith("const") else pvals[system]
+            for mode in ("direct", "indirect"):
+                cmds[("c", system, key, mode)] = c_cmd(info, time_pts[system], params, n_c, mode)
+            cmds[("c", system, key, "direct_fp_contract_off")] = c_cmd(info, time_pts[system], params, n_c, "direct", "exe_nofma")
+    rust_systems = (("wing_rock", "wing_rock"), ("wing_rock_literal", "wing_rock"), ("boost", "boost"))
+    for flav, exe in rust_exes.items():
+        for system, pts_key in rust_systems:
+            for mode in ("const", "param", "indirect"):
+                cmds[("rust", flav, system, mode)] = rust_cmd(exe, system, time_pts[pts_key], n_c, mode)
+    load0 = os.getloadavg()
+    t_stage = time.perf_counter()
+    timed = run_interleaved(cmds, reps_c, seed=11)
+    result["native_timing_stage"] = {
+        "rounds": reps_c,
+        "contenders": len(cmds),
+        "wall_s": time.perf_counter() - t_stage,
+        "loadavg_before": load0,
+        "loadavg_after": os.getloadavg(),
+        "protocol": "each round runs every contender once (warm-up + 1 timed repetition of N evals), in a random order",
+    }
+    result["generated_c"] = {}
     for system, c in compiled.items():
         result["generated_c"][system] = {}
         for key, info in c.items():
             row = {k: info[k] for k in ("c_file", "c_lines", "n_instructions")}
-            for mode in ("direct", "indirect"):
-                params = None if key.endswith("const") else pvals[system]
-                row[mode] = time_generated_c(info, time_pts[system], params, n_c, reps_c, mode)
+            for mode in ("direct", "indirect", "direct_fp_contract_off"):
+                row[mode] = timed[("c", system, key, mode)]
             result["generated_c"][system][key] = row
-            log(f"gen C {system}/{key}: direct {row['direct']['median']:.2f} ns, indirect {row['indirect']['median']:.2f} ns")
+            log(
+                f"gen C {system}/{key}: direct {row['direct']['median']:.2f} ns, indirect {row['indirect']['median']:.2f} ns, "
+                f"direct -ffp-contract=off {row['direct_fp_contract_off']['median']:.2f} ns"
+            )
+    result["handwritten_rust"] = {}
+    cmap = {"const": ("const", "direct"), "param": ("param", "direct"), "indirect": ("param", "indirect")}
+    for flav in rust_exes:
+        result["handwritten_rust"][flav] = {"rustflags": RUST_FLAVOURS[flav]}
+        for system, pts_key in rust_systems:
+            row = {}
+            for mode in ("const", "param", "indirect"):
+                st = timed[("rust", flav, system, mode)]
+                suffix, cmode = cmap[mode]
+                ckeys = [("c", pts_key, k, cmode) for k in compiled[pts_key] if k.endswith(suffix)]
+                per_round = [
+                    st["samples"][i] / min(timed[ck]["samples"][i] for ck in ckeys) for i in range(len(st["samples"]))
+                ]
+                st["paired_ratio_to_casadi_c"] = stats(per_round)
+                st["paired_ratio_against"] = [f"{ck[2]} {ck[3]}" for ck in ckeys]
+                row[mode] = st
+            result["handwritten_rust"][flav][system] = row
+            log(f"hand Rust [{flav}] {system}: " + ", ".join(f"{m} {row[m]['median']:.2f} ns" for m in row))
 
     # Python-level rhs evaluations.
     result["python_eval_ns"] = {}

@@ -78,8 +78,17 @@ def render(r):
     w("")
     w("| peer | wing rock | boost |")
     w("|---|---|---|")
-    for k in ag["wing_rock"]["max_normwise_rel_err"]:
-        w(f"| `{k}` | {ag['wing_rock']['max_normwise_rel_err'][k]:.1e} | {ag['boost']['max_normwise_rel_err'][k]:.1e} |")
+    def cell(system, k):
+        e = ag[system]["max_normwise_rel_err"]
+        if k in e:
+            return f"{e[k]:.1e}"
+        k2 = k.replace("_careful", "")  # boost has one hand-written Rust form
+        return f"{e[k2]:.1e}" if k2 in e and k2 != k else "—"
+
+    keys = list(ag["wing_rock"]["max_normwise_rel_err"])
+    keys += [k for k in ag["boost"]["max_normwise_rel_err"] if k not in keys and k.replace("rust_hand_", "rust_hand_careful_") not in keys]
+    for k in keys:
+        w(f"| `{k}` | {cell('wing_rock', k)} | {cell('boost', k)} |")
     idt = r["identities"]
     w("")
     w(f"Paper identities on the derived laws (50 random points, max relative error): (24) ż = −γψψᵀz "
@@ -89,15 +98,24 @@ def render(r):
     w("")
     w("### Closed-loop rhs evaluation: CasADi SX → generated C, gcc -O3 -march=native")
     w("")
+    st = r.get("native_timing_stage")
     w("ns per evaluation in `bench/peers/harness.c` (throughput of independent evaluations over 256 stored "
       "points; every output accumulated). `direct`: same translation unit, may be inlined; `indirect`: "
       "through a volatile function pointer.")
+    if st:
+        w("")
+        w(f"All native contenders (this table and the hand-written Rust below, {st['contenders']} in all) were run in "
+          f"{st['rounds']} interleaved rounds: each round runs every contender once (a warm-up and one timed repetition "
+          f"of N evaluations, in a fresh process), in a random order, so load from other processes hits all alike "
+          f"(load average {st['loadavg_before'][0]:.2f} before, {st['loadavg_after'][0]:.2f} after; {st['wall_s']:.0f} s).")
     w("")
     w("| loop | CasADi graph | SX instr. | C lines | mode | N × reps | median ns | spread ns |")
     w("|---|---|---|---|---|---|---|---|")
     for system, rows in r["generated_c"].items():
         for key, row in rows.items():
-            for mode in ("direct", "indirect"):
+            for mode in ("direct", "indirect", "direct_fp_contract_off"):
+                if mode not in row:
+                    continue
                 s = row[mode]
                 w(f"| {system} | `{key}` | {row['n_instructions']} | {row['c_lines']} | {mode} | "
                   f"{s['N_per_rep']:.0e} × {s['n']} | **{fmt_ns(s['median'])}** | {spread(s)} |")
@@ -105,6 +123,35 @@ def render(r):
     w("Example command (from `bench/peers/`, after `run.sh` has built it): "
       f"`{r['generated_c']['wing_rock']['casadi_ad_const']['direct']['command']}`")
     w("")
+    w("`direct_fp_contract_off`: same, compiled with `-ffp-contract=off` in addition. gcc contracts `a*b + c` into "
+      "FMA instructions by default in GNU C mode with `-march=native`; rustc never does, so this row is the C code "
+      "under Rust's floating-point semantics.")
+    w("")
+    hr = r.get("handwritten_rust") or {}
+    if hr:
+        w("### Hand-written Rust baseline, same protocol (not iandi)")
+        w("")
+        w("`bench/handwritten` (`src/wing_rock.rs`, `src/boost.rs`), timed by `src/bin/rhs_timing.rs` over the same "
+          "256 points with the same accumulation; built by `bench.py` with `cargo build --release --offline` "
+          "(opt-level 3). Modes: `const` — gains and θ known to the optimiser (≙ C `*_const`, direct); `param` — "
+          "passed through `black_box` per call (≙ `*_param`, direct); `indirect` — through a `black_box`ed fn pointer "
+          "(≙ `*_param`, indirect). Ratio: per round, Rust ÷ the faster of the two CasADi graphs in the matching C mode "
+          "(same round, so the same machine load); median and quartiles over the rounds.")
+        w("")
+        w("| loop | Rust code | RUSTFLAGS | mode | median ns | spread ns | ÷ CasADi C (paired, median [q1–q3]) |")
+        w("|---|---|---|---|---|---|---|")
+        cmap = {"const": ("const", "direct"), "param": ("param", "direct"), "indirect": ("param", "indirect")}
+        code = {"wing_rock": ("wing_rock", "careful (γ terms cancelled)"), "wing_rock_literal": ("wing_rock", "literal transcription"), "boost": ("boost", "as (36)")}
+        for flav, fr in hr.items():
+            for system, row in fr.items():
+                if system == "rustflags":
+                    continue
+                loop, what = code[system]
+                for mode, s in row.items():
+                    pr = s["paired_ratio_to_casadi_c"]
+                    w(f"| {loop} | {what} | `{fr['rustflags'] or '(none)'}` | {mode} | **{fmt_ns(s['median'])}** | {spread(s)} | "
+                      f"**{pr['median']:.2f}×** [{pr['q1']:.2f}–{pr['q3']:.2f}] |")
+        w("")
     w("### Closed-loop rhs evaluation from Python")
     w("")
     best = {s: min(row[m]["median"] for row in rows.values() for m in ("direct", "indirect")) for s, rows in r["generated_c"].items()}

@@ -1,0 +1,159 @@
+//! Times the hand-written closed-loop rhs with the protocol of `bench/peers/harness.c`
+//! (issue #8): inputs cycle through stored points, every output component is
+//! accumulated in its own accumulator, the accumulators are printed as a checksum.
+//!
+//! usage: rhs_timing <wing_rock|wing_rock_literal|boost> <points.bin> <npts> <N> <reps> <const|param|indirect>
+//!        rhs_timing <system> <points.bin> <npts> eval <out.bin>
+//!
+//! Modes: `const` — gains and true parameters are compile-time-known values the
+//! optimiser may fold (≙ CasADi `*_const`, direct); `param` — they pass through
+//! `black_box` on every call (≙ `*_param`, direct); `indirect` — the rhs is called
+//! through a `black_box`ed function pointer with `black_box`ed parameters (no inlining).
+//! Prints `{"ns_per_eval": [...], "checksum": ...}`; `eval` writes the rhs at every point.
+
+use std::hint::black_box;
+use std::process::ExitCode;
+use std::time::Instant;
+
+use iandi_bench_handwritten::boost::BoostHand;
+use iandi_bench_handwritten::wing_rock::{WingRockHand, THETA_TRUE};
+
+const E_TRUE: f64 = 10.0;
+const YSTAR: f64 = 15.0;
+
+fn read_points<const N: usize>(path: &str, npts: usize) -> Result<Vec<[f64; N]>, String> {
+    let bytes = std::fs::read(path).map_err(|e| format!("{path}: {e}"))?;
+    if bytes.len() != npts * N * 8 {
+        return Err(format!(
+            "{path}: {} bytes, expected {}",
+            bytes.len(),
+            npts * N * 8
+        ));
+    }
+    let vals: Vec<f64> = bytes
+        .chunks_exact(8)
+        .map(|c| f64::from_le_bytes([c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7]]))
+        .collect();
+    Ok(vals
+        .chunks_exact(N)
+        .map(|c| core::array::from_fn(|i| c[i]))
+        .collect())
+}
+
+fn time_loop<const N: usize>(
+    pts: &[[f64; N]],
+    n: usize,
+    reps: usize,
+    f: impl Fn(&[f64; N]) -> [f64; N],
+) -> (Vec<f64>, f64) {
+    let mask = pts.len() - 1;
+    let mut acc = [0.0_f64; N];
+    let mut ns = Vec::with_capacity(reps);
+    for r in 0..=reps {
+        let t0 = Instant::now();
+        for i in 0..n {
+            let out = f(&pts[i & mask]);
+            for k in 0..N {
+                acc[k] += out[k];
+            }
+        }
+        let dt = t0.elapsed().as_secs_f64() * 1e9 / n as f64;
+        if r > 0 {
+            ns.push(dt); // r = 0: warm-up
+        }
+    }
+    (ns, black_box(acc.iter().sum()))
+}
+
+fn run<const N: usize>(
+    args: &[String],
+    konst: impl Fn(&[f64; N]) -> [f64; N],
+    param: impl Fn(&[f64; N]) -> [f64; N],
+    indirect: impl Fn(&[f64; N]) -> [f64; N],
+) -> Result<(), String> {
+    let npts: usize = args[2].parse().map_err(|e| format!("npts: {e}"))?;
+    if npts == 0 || !npts.is_power_of_two() {
+        return Err("npts must be a power of two".into());
+    }
+    let pts = read_points::<N>(&args[1], npts)?;
+    if args[3] == "eval" {
+        let out = args.get(4).ok_or("eval needs an output path")?;
+        let mut bytes = Vec::with_capacity(npts * N * 8);
+        for p in &pts {
+            for v in konst(p) {
+                bytes.extend_from_slice(&v.to_le_bytes());
+            }
+        }
+        return std::fs::write(out, bytes).map_err(|e| format!("{out}: {e}"));
+    }
+    let n: usize = args[3].parse().map_err(|e| format!("N: {e}"))?;
+    let reps: usize = args[4].parse().map_err(|e| format!("reps: {e}"))?;
+    let mode = args.get(5).map(String::as_str).unwrap_or("const");
+    let (ns, checksum) = match mode {
+        "const" => time_loop(&pts, n, reps, konst),
+        "param" => time_loop(&pts, n, reps, param),
+        "indirect" => time_loop(&pts, n, reps, indirect),
+        m => return Err(format!("unknown mode {m}")),
+    };
+    let list: Vec<String> = ns.iter().map(|x| format!("{x:.4}")).collect();
+    println!(
+        "{{\"ns_per_eval\": [{}], \"checksum\": {checksum:e}}}",
+        list.join(", ")
+    );
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    if args.len() < 5 {
+        eprintln!("usage: rhs_timing <wing_rock|wing_rock_literal|boost> <points.bin> <npts> <N> <reps> <const|param|indirect>");
+        eprintln!("       rhs_timing <system> <points.bin> <npts> eval <out.bin>");
+        return ExitCode::from(2);
+    }
+    let wr = WingRockHand::default();
+    let bo = BoostHand::default();
+    type WrFn = fn(&WingRockHand, &[f64; 8], &[f64; 5]) -> [f64; 8];
+    type BoFn = fn(&BoostHand, &[f64; 4], f64, f64) -> [f64; 4];
+    let res = match args[0].as_str() {
+        "wing_rock" | "wing_rock_literal" => {
+            let f: WrFn = if args[0] == "wing_rock" {
+                WingRockHand::closed_loop_rhs
+            } else {
+                WingRockHand::closed_loop_rhs_literal
+            };
+            let fp: WrFn = black_box(f);
+            if args[0] == "wing_rock" {
+                run::<8>(
+                    &args,
+                    |x| wr.closed_loop_rhs(x, &THETA_TRUE),
+                    |x| black_box(&wr).closed_loop_rhs(x, black_box(&THETA_TRUE)),
+                    |x| fp(black_box(&wr), x, black_box(&THETA_TRUE)),
+                )
+            } else {
+                run::<8>(
+                    &args,
+                    |x| wr.closed_loop_rhs_literal(x, &THETA_TRUE),
+                    |x| black_box(&wr).closed_loop_rhs_literal(x, black_box(&THETA_TRUE)),
+                    |x| fp(black_box(&wr), x, black_box(&THETA_TRUE)),
+                )
+            }
+        }
+        "boost" => {
+            let fp: BoFn = black_box(BoostHand::closed_loop_rhs);
+            run::<4>(
+                &args,
+                |x| bo.closed_loop_rhs(x, E_TRUE, YSTAR),
+                |x| black_box(&bo).closed_loop_rhs(x, black_box(E_TRUE), black_box(YSTAR)),
+                |x| fp(black_box(&bo), x, black_box(E_TRUE), black_box(YSTAR)),
+            )
+        }
+        s => Err(format!("unknown system {s}")),
+    };
+    match res {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("rhs_timing: {e}");
+            ExitCode::from(1)
+        }
+    }
+}
