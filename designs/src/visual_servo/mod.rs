@@ -14,3 +14,7 @@ pub mod loops;
 pub mod reference;
 pub mod robot;
 pub mod sim;
+pub mod example;
+pub mod figures;
+
+pub use example::VisualServoExample;
