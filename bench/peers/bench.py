@@ -134,6 +134,15 @@ def check_identities(wr, bo, rng):
     assert e37 < 1e-10, out
     _ = f
 
+    # Proposition 2: the boost loop regulates y to y* (start-up from rest, averaged model).
+    sol = solve_ivp(cl.boost_numpy(), (0, 0.5), cl.BOOST_X0, method="LSODA", rtol=1e-9, atol=1e-9, dense_output=True)
+    tt = np.linspace(0, 0.5, 50001)
+    yy = sol.sol(tt)
+    out["boost_y_at_0.5s"] = float(yy[1, -1])
+    out["boost_y_peak"] = float(np.max(yy[1]))
+    out["boost_E_hat_at_0.5s"] = float(yy[2, -1] + cl.BOOST_P[5] * yy[1, -1])
+    assert abs(out["boost_y_at_0.5s"] - ystar) < 0.01 * ystar and abs(out["boost_E_hat_at_0.5s"] - E) < 1e-3 * E, out
+
     # Uncontrolled wing rock (u = 0) from x1(0) = 0.4 settles on a limit cycle ~0.6 rad (DESIGN section 4).
     t1, t2, t3, t4, t5 = cl.WING_THETA
     tau = cl.WING_GAINS["tau"]
@@ -531,6 +540,17 @@ def main():
     # Generated C and hand-written Rust, same points, interleaved rounds.
     time_pts = {"wing_rock": cl.wing_rock_points(np.random.default_rng(1), 256), "boost": cl.boost_points(np.random.default_rng(2), 256)}
     pvals = {"wing_rock": cl.WING_P, "boost": cl.BOOST_P}
+    (HERE / "timing_points.json").write_text(
+        json.dumps(
+            {
+                "about": "The 256 closed-loop states every native rhs timing cycles through (bench/peers/bench.py); "
+                "Rust benches should cycle through the same points. State order as in reference_rhs.json.",
+                "wing_rock": time_pts["wing_rock"].tolist(),
+                "boost": time_pts["boost"].tolist(),
+            }
+        )
+        + "\n"
+    )
     cmds = {}
     for system, c in compiled.items():
         for key, info in c.items():
