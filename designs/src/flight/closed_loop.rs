@@ -114,7 +114,7 @@ impl FlightLoop {
     pub fn new(plan: FlightPlan, variant: AirspeedVariant) -> Self {
         let plant = Plant::default();
         let a = &plant.airframe;
-        let wa: f64 = 5.0; // attitude bandwidth (rad/s)
+        let wa: f64 = 8.0; // attitude bandwidth (rad/s)
         let za: f64 = 0.9;
         let j = [a.jx, a.jy, a.jz];
         let att = AttitudeGains {
@@ -122,7 +122,7 @@ impl FlightLoop {
             inertia_inv: a.inertia_inv(),
             k1: [j[0] * wa * wa, j[1] * wa * wa, j[2] * wa * wa],
             k2: [2.0 * za * wa * j[0], 2.0 * za * wa * j[1], 2.0 * za * wa * j[2]],
-            gamma: [5.0, 5.0, 5.0],
+            gamma: [100.0, 100.0, 100.0],
         };
         let air = match variant {
             AirspeedVariant::Cubic => AirspeedGains {
@@ -144,7 +144,7 @@ impl FlightLoop {
             air,
             guid: GuidanceGains::default(),
             filters: [
-                CommandFilter { wn: 2.5, zeta: 1.0 },
+                CommandFilter { wn: 3.5, zeta: 1.0 },
                 CommandFilter { wn: 2.0, zeta: 1.0 },
                 CommandFilter { wn: 2.5, zeta: 1.0 },
             ],
@@ -181,6 +181,19 @@ impl FlightLoop {
         x[I_FILT + 2] = trim.alpha;
         x[I_FILT + 4] = chi;
         x[I_VD] = self.plan.v0;
+        // "Estimates initialised at zero": the estimates the laws use, θ̂ + β(y),
+        // are zero at t = 0, i.e. θ̂(0) = −β(y(0)). (For the attitude β(h(0)) = 0 at
+        // trim; for the airspeed β̃(ν(0)) ≠ 0, e.g. γν with γ = 20 would start with a
+        // 520 N force estimate.)
+        let (beta_f, _) = super::laws::airspeed_beta(&self.air, [xp[ix::U], xp[ix::V], xp[ix::W]]);
+        for i in 0..3 {
+            x[I_F + i] = -beta_f[i];
+        }
+        let h = super::aerosonde::matvec(&self.att.inertia, &[xp[ix::P], xp[ix::Q], xp[ix::R]]);
+        for i in 0..3 {
+            x[I_THETA + 2 * i] = -self.att.gamma[i] * h[i];
+            x[I_THETA + 2 * i + 1] = -self.att.gamma[i] * h[i] * h[i] / 2.0;
+        }
         Some(x)
     }
 

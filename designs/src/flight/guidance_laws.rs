@@ -33,7 +33,7 @@ impl Default for GuidanceGains {
         Self {
             kp: 0.01,
             kh: 0.02,
-            k_phi: 2.5,
+            k_phi: 4.0,
             phi_corr_max: 0.35,
             inverted_yaw_share: 0.0,
             max_climb_rate: 12.0,
@@ -125,7 +125,8 @@ pub fn guidance(g: &GuidanceGains, seg: &Segment, roll: Roll, hd: f64, m: &Guida
         Roll::Upright => 0.0,
         Roll::Inverted => PI,
     };
-    let gate = wrap(m.phi - phi_nom).cos().max(0.0).powi(4);
+    // 1 while the bank is within 60° of the nominal orientation, fading to 0 at 90°.
+    let gate = ((FRAC_PI_2 - wrap(m.phi - phi_nom).abs()) / (PI / 6.0)).clamp(0.0, 1.0);
     let corr = gate * (g.k_phi * wrap(lambda - lambda_meas)).clamp(-g.phi_corr_max, g.phi_corr_max);
     // (56) solved for ψ with the commanded course; in inverted flight only a share
     // of the course error is given to the yaw channel (see the module docs).
@@ -158,7 +159,7 @@ pub fn guidance(g: &GuidanceGains, seg: &Segment, roll: Roll, hd: f64, m: &Guida
             // Coordinated-turn rate g tan φ / V of the bank actually flown (valid for
             // negative lift too: tan(π + δ) = tan δ), so that the yaw channel follows
             // the turn the bank produces instead of resisting it.
-            Roll::Inverted => (GRAVITY * m.phi.tan().clamp(-2.0, 2.0) / v2.max(1.0)),
+            Roll::Inverted => GRAVITY * m.phi.tan().clamp(-2.0, 2.0) / v2.max(1.0),
         },
     }
 }

@@ -1,0 +1,166 @@
+//! Simulation of the composed loop with the runtime's hybrid driver: Dopri5
+//! between the mission manager's samples (50 Hz, where the active sector may
+//! switch), dense output into a [`Recording`].
+
+use super::aerosonde::{ix, matvec, N_PLANT};
+use super::closed_loop::{FlightLoop, I_F, I_THETA, NX};
+use super::plan::wrap;
+use iandi_runtime::{simulate_dense, Dopri5, Hybrid, OdeSystem, Output, Periodic, Recording, SimError};
+
+/// The closed loop with its mission-manager clock (the hybrid system).
+#[derive(Clone, Debug)]
+pub struct Mission {
+    /// The continuous closed loop and the sector logic.
+    pub lp: FlightLoop,
+    clock: Periodic,
+}
+
+impl Mission {
+    /// Starts the clock at `t0`.
+    pub fn new(lp: FlightLoop, t0: f64) -> Result<Self, SimError> {
+        let clock = Periodic::new(t0, lp.sample_period)?;
+        Ok(Self { lp, clock })
+    }
+}
+
+impl OdeSystem for Mission {
+    type State = [f64; NX];
+    fn rhs(&self, _t: f64, x: &[f64; NX], dx: &mut [f64; NX]) {
+        self.lp.rhs(x, dx);
+    }
+}
+
+impl Hybrid for Mission {
+    fn next_event(&self, _t: f64) -> Option<f64> {
+        Some(self.clock.next_time())
+    }
+    fn on_event(&mut self, t: f64, x: &mut [f64; NX]) {
+        if self.clock.pop_due(t) {
+            self.lp.sample(x);
+        }
+    }
+}
+
+/// Channels of the flight recording (time first).
+pub const CHANNELS: &[&str] = &[
+    "t", "sector", "pn", "pe", "h", "u", "v", "w", "phi", "theta", "psi", "p", "q", "r", "da",
+    "de", "dr", "thrust", "va", "vd", "alpha", "beta", "phi_d", "theta_d", "psi_d", "hd",
+    "path_error", "e_v", "e_phi", "e_theta", "e_psi", "e_h", "cmd_da", "cmd_de", "cmd_dr",
+    "cmd_thrust", "m_est_l", "m_est_m", "m_est_n", "m_true_l", "m_true_m", "m_true_n", "f_est_x",
+    "f_est_y", "f_est_z", "f_true_x", "f_true_y", "f_true_z", "vt1_0", "vt1_1", "vt2_0", "vt2_1",
+    "vt3_0", "vt3_1", "fhat_x", "fhat_y", "fhat_z",
+];
+
+/// One recorded sample.
+pub fn sample_row(lp: &FlightLoop, t: f64, x: &[f64; NX]) -> Vec<f64> {
+    let s = lp.signals(x);
+    let euler = [x[ix::PHI], x[ix::THETA], x[ix::PSI]];
+    // The "unknown" part of the true moments that ϑ_estᵀρ estimates: total
+    // aerodynamic moment minus B(V)·(actual surface positions).
+    let nu = [x[ix::U], x[ix::V], x[ix::W]];
+    let om = [x[ix::P], x[ix::Q], x[ix::R]];
+    let surf = [x[ix::DA], x[ix::DE], x[ix::DR]];
+    let (f_true, m_true) = lp.plant.airframe.aero(nu, om, surf);
+    let bd = matvec(&lp.plant.airframe.control_matrix(s.va.max(1.0)), &surf);
+    let e_psi = wrap(euler[2] - s.euler_d[2]);
+    let mut row = vec![
+        t,
+        lp.progress.index as f64,
+        x[ix::PN],
+        x[ix::PE],
+        -x[ix::PD],
+        nu[0],
+        nu[1],
+        nu[2],
+        euler[0],
+        euler[1],
+        euler[2],
+        om[0],
+        om[1],
+        om[2],
+        surf[0],
+        surf[1],
+        surf[2],
+        x[ix::T],
+        s.va,
+        s.vd[0],
+        s.alpha,
+        s.beta,
+        s.euler_d[0],
+        s.euler_d[1],
+        s.euler_d[2],
+        s.hd,
+        s.guidance.path_error,
+        s.va - s.vd[0],
+        euler[0] - s.euler_d[0],
+        euler[1] - s.euler_d[1],
+        e_psi,
+        -x[ix::PD] - s.hd,
+        s.command[0],
+        s.command[1],
+        s.command[2],
+        s.command[3],
+        s.moment_est[0],
+        s.moment_est[1],
+        s.moment_est[2],
+        m_true[0] - bd[0],
+        m_true[1] - bd[1],
+        m_true[2] - bd[2],
+        s.force_est[0],
+        s.force_est[1],
+        s.force_est[2],
+        f_true[0],
+        f_true[1],
+        f_true[2],
+    ];
+    row.extend_from_slice(&x[I_THETA..I_THETA + 6]);
+    row.extend_from_slice(&x[I_F..I_F + 3]);
+    debug_assert_eq!(row.len(), CHANNELS.len());
+    let _ = N_PLANT;
+    row
+}
+
+/// Result of one flight: the recording and the integrator's work.
+#[derive(Clone, Debug)]
+pub struct FlightRun {
+    /// Sampled signals ([`CHANNELS`]).
+    pub recording: Recording,
+    /// Accepted Dopri5 steps.
+    pub steps: u64,
+    /// Right-hand-side evaluations.
+    pub evaluations: u64,
+    /// Time at which the plan was completed (`None`: not within the span).
+    pub completed_at: Option<f64>,
+}
+
+/// Flies `lp` for `t_end` seconds (or until the plan is complete and a further
+/// `tail` seconds have passed, whichever is first), recording every `dt`.
+pub fn fly(lp: FlightLoop, t_end: f64, rtol: f64, dt: f64) -> Result<FlightRun, SimError> {
+    let x0 = lp.initial_state().ok_or(SimError::InvalidSpan { t0: 0.0, t1: t_end })?;
+    let mut mission = Mission::new(lp, 0.0)?;
+    let mut rec = Recording::new(CHANNELS);
+    rec.reserve((t_end / dt) as usize + 2);
+    let mut completed_at = None;
+    let method = Dopri5::new(rtol, rtol * 1e-2).with_hmax(0.05);
+    let sol = simulate_dense(
+        &mut mission,
+        0.0,
+        x0,
+        t_end,
+        &method,
+        Output::Every(dt),
+        |m: &Mission, t, x| {
+            if completed_at.is_none() && m.lp.finished() {
+                completed_at = Some(t);
+            }
+            // Width is fixed by construction (CHANNELS).
+            let _ = rec.push(&sample_row(&m.lp, t, x));
+        },
+    )?;
+    Ok(FlightRun {
+        recording: rec,
+        steps: sol.stats.accepted,
+        evaluations: sol.stats.rhs_evals,
+        completed_at,
+    })
+}
