@@ -427,7 +427,19 @@ impl Ctx {
                 }
                 let k = e.floor();
                 let frac = e.checked_sub(Rational::int(k)).unwrap_or(e);
-                (Num::Rat(r).powi(k), Some((Num::Rat(r), frac)))
+                let c = Num::Rat(r).powi(k);
+                match root_split(r, frac) {
+                    Some((outside, inside)) => {
+                        let rest = (!inside.is_one())
+                            .then_some((Num::Rat(inside), Rational::new(1, frac.denom())));
+                        match rest {
+                            Some((b, Some(f))) => (c.mul(Num::Rat(outside)), Some((b, f))),
+                            Some((_, None)) => (c, Some((Num::Rat(r), frac))),
+                            None => (c.mul(Num::Rat(outside)), None),
+                        }
+                    }
+                    None => (c, Some((Num::Rat(r), frac))),
+                }
             }
         }
     }
@@ -526,4 +538,36 @@ impl Ctx {
     pub fn sqrt(&mut self, a: Id) -> Id {
         self.pow_rat(a, Rational::HALF)
     }
+}
+
+/// `r^(p/q) = outside * inside^(1/q)` with `inside` a positive integer free of
+/// `q`-th powers (found by trial division up to 2^16); `None` when the numbers
+/// do not fit or `r < 0` with even `q`.
+fn root_split(r: Rational, frac: Rational) -> Option<(Rational, Rational)> {
+    let (p, q) = (frac.numer(), frac.denom());
+    let s = r.checked_pow(p)?;
+    if s.is_negative() && q % 2 == 0 {
+        return None;
+    }
+    let qu = u32::try_from(q).ok()?;
+    // s = a/b, s^(1/q) = (a b^(q-1))^(1/q) / b
+    let b = s.denom();
+    let m = (s.numer().unsigned_abs() as u128).checked_mul((b as u128).checked_pow(qu - 1)?)?;
+    let mut m = u64::try_from(m).ok()?;
+    let mut outside: u64 = 1;
+    let mut d: u64 = 2;
+    while d <= 65536 {
+        let Some(dq) = d.checked_pow(qu) else { break };
+        if dq > m {
+            break;
+        }
+        while m % dq == 0 {
+            m /= dq;
+            outside = outside.checked_mul(d)?;
+        }
+        d += 1;
+    }
+    let sign = if s.is_negative() { -1 } else { 1 };
+    let out = Rational::new(sign * i64::try_from(outside).ok()?, b)?;
+    Some((out, Rational::int(i64::try_from(m).ok()?)))
 }

@@ -41,79 +41,101 @@ impl Ctx {
         }
     }
 
-    /// Apply the Pythagorean rule to a sum until it no longer applies.
+    /// Apply the Pythagorean identity to a sum: for each angle `u` with both
+    /// `sin(u)^(2k)` and `cos(u)^(2m)` in its terms, try rewriting every even
+    /// power of `cos(u)` as powers of `1 - sin(u)^2` (and, separately, `sin`
+    /// as `1 - cos^2`), expanding only the new binomials; keep a candidate
+    /// when it has fewer summands (ties: smaller tree). Repeats until no
+    /// candidate improves.
     fn pythagoras(&mut self, e: Id) -> Id {
         let mut cur = e;
-        for _ in 0..64 {
-            let (constant, terms) = match self.node(cur) {
-                Node::Add { constant, terms } => (*constant, terms.clone()),
-                _ => return cur,
-            };
-            if !terms.iter().any(|&(t, _)| self.has_sin_sq(t)) {
+        for _ in 0..16 {
+            let angles = self.trig_square_angles(cur);
+            if angles.is_empty() {
                 return cur;
             }
-            let index: HashMap<Id, usize> = terms
-                .iter()
-                .enumerate()
-                .map(|(i, &(t, _))| (t, i))
-                .collect();
-            let mut found = None;
-            'outer: for (i, &(t, _)) in terms.iter().enumerate() {
-                let fs = self.factors_of(t);
-                for (k, &(b, ex)) in fs.iter().enumerate() {
-                    let u = match self.node(b) {
-                        Node::Func {
-                            func: Func::Sin,
-                            args,
-                        } if ex.is_integer() && ex.numer() >= 2 => args[0],
-                        _ => continue,
-                    };
-                    let mut cof = fs.clone();
-                    cof[k].1 = Rational::int(ex.numer() - 2);
-                    let m = self.finish_mul(Num::ONE, cof.clone());
-                    let c = self.cos(u);
-                    cof.push((c, Rational::int(2)));
-                    let partner = self.finish_mul(Num::ONE, cof);
-                    if let Some(&j) = index.get(&partner) {
-                        found = Some((i, j, m, partner));
-                        break 'outer;
+            let score = |cx: &mut Ctx, x: Id| (cx.summands(x).len(), cx.tree_size(&[x]));
+            let mut best = (cur, score(self, cur));
+            for u in angles {
+                for from in [Func::Cos, Func::Sin] {
+                    let cand = self.rewrite_square(cur, u, from);
+                    let sc = score(self, cand);
+                    if sc < best.1 {
+                        best = (cand, sc);
                     }
                 }
             }
-            let Some((i, j, m, partner)) = found else {
+            if best.0 == cur {
                 return cur;
-            };
-            let (ci, cj) = (terms[i].1, terms[j].1);
-            let k = self.num(constant);
-            let mut pairs: Vec<(Num, Id)> = vec![(Num::ONE, k)];
-            for (n, &(t, c)) in terms.iter().enumerate() {
-                if n != i && n != j {
-                    pairs.push((c, t));
-                }
             }
-            pairs.push((ci, m));
-            pairs.push((cj.sub(ci), partner));
-            cur = self.linear_combination(&pairs);
+            cur = best.0;
         }
         cur
     }
 
-    fn has_sin_sq(&self, t: Id) -> bool {
-        let check = |b: Id, e: Rational| {
-            e.is_integer()
-                && e.numer() >= 2
-                && matches!(
-                    self.node(b),
-                    Node::Func {
-                        func: Func::Sin,
-                        ..
-                    }
-                )
+    /// Angles `u` such that the terms of the sum `e` contain both an even power
+    /// (>= 2) of `sin(u)` and one of `cos(u)`, in order of first appearance.
+    fn trig_square_angles(&self, e: Id) -> Vec<Id> {
+        let Node::Add { terms, .. } = self.node(e) else {
+            return vec![];
         };
-        match self.node(t) {
-            Node::Mul { factors, .. } => factors.iter().any(|&(b, e)| check(b, e)),
-            _ => false,
+        let mut sins: Vec<Id> = Vec::new();
+        let mut coss: Vec<Id> = Vec::new();
+        for &(t, _) in terms {
+            for (b, ex) in self.factors_of(t) {
+                if !(ex.is_integer() && ex.numer() >= 2) {
+                    continue;
+                }
+                if let Node::Func { func, args } = self.node(b) {
+                    match func {
+                        Func::Sin if !sins.contains(&args[0]) => sins.push(args[0]),
+                        Func::Cos if !coss.contains(&args[0]) => coss.push(args[0]),
+                        _ => {}
+                    }
+                }
+            }
         }
+        sins.into_iter().filter(|u| coss.contains(u)).collect()
+    }
+
+    /// Replace `from(u)^k` (`k >= 2`) in every term of the sum `e` by
+    /// `from(u)^(k mod 2) * (1 - other(u)^2)^(k div 2)`, expanding that binomial.
+    fn rewrite_square(&mut self, e: Id, u: Id, from: Func) -> Id {
+        let (constant, terms) = match self.node(e) {
+            Node::Add { constant, terms } => (*constant, terms.clone()),
+            _ => return e,
+        };
+        let (f_u, other) = if from == Func::Cos {
+            (self.cos(u), self.sin(u))
+        } else {
+            (self.sin(u), self.cos(u))
+        };
+        let o2 = self.powi(other, 2);
+        let one = self.one();
+        let binom = self.sub(one, o2);
+        let k0 = self.num(constant);
+        let mut pieces: Vec<(Num, Id)> = vec![(Num::ONE, k0)];
+        for (t, c) in terms {
+            let fs = self.factors_of(t);
+            let hit = fs
+                .iter()
+                .position(|&(b, ex)| b == f_u && ex.is_integer() && ex.numer() >= 2);
+            let Some(i) = hit else {
+                pieces.push((c, t));
+                continue;
+            };
+            let k = fs[i].1.numer();
+            let mut rest = fs.clone();
+            rest[i].1 = Rational::int(k % 2);
+            let r = self.finish_mul(Num::ONE, rest);
+            let pw = self.powi(binom, k / 2);
+            let pw = self.expand(pw);
+            for s in self.summands(pw) {
+                let m = self.mul(&[s, r]);
+                pieces.push((c, m));
+            }
+        }
+        self.linear_combination(&pieces)
     }
 
     /// The summands of `e` as separate nodes (`coefficient * term` each, and the

@@ -1,0 +1,213 @@
+//! Canonical construction: hash-consing, flattening, ordering, folding.
+
+use iandi_expr::{Cmp, Ctx, ExprError, Func, Node, Num, Rational};
+
+fn t(cx: &mut Ctx, s: &str) -> String {
+    let e = cx.parse(s).unwrap();
+    cx.to_text(e)
+}
+
+#[test]
+fn hash_consing_gives_one_node_per_expression() {
+    let mut cx = Ctx::new();
+    let x = cx.sym("x");
+    let y = cx.sym("y");
+    let a = cx.add(&[x, y]);
+    let b = cx.add(&[y, x]);
+    assert_eq!(a, b);
+    let n = cx.len();
+    let c = cx.add(&[x, y]);
+    assert_eq!(c, a);
+    assert_eq!(cx.len(), n, "no new node for an existing expression");
+    assert_eq!(cx.sym("x"), x);
+}
+
+#[test]
+fn sums_flatten_and_collect_like_terms() {
+    let mut cx = Ctx::new();
+    assert_eq!(t(&mut cx, "x + (y + x) + 2*x"), "4*x + y");
+    assert_eq!(t(&mut cx, "x - x"), "0");
+    assert_eq!(t(&mut cx, "2*(x + y) - 2*x"), "2*y");
+    assert_eq!(t(&mut cx, "1/2 + 1/3"), "5/6");
+    assert_eq!(t(&mut cx, "x*y + y*x"), "2*x*y");
+    assert_eq!(t(&mut cx, "-(x + y)"), "-x - y");
+}
+
+#[test]
+fn products_collect_exponents_and_fold_numbers() {
+    let mut cx = Ctx::new();
+    assert_eq!(t(&mut cx, "x*x*x"), "x^3");
+    assert_eq!(t(&mut cx, "x^2/x^2"), "1");
+    assert_eq!(t(&mut cx, "x^2/x^3"), "1/x");
+    assert_eq!(t(&mut cx, "2*x*3"), "6*x");
+    assert_eq!(t(&mut cx, "0*x"), "0");
+    assert_eq!(t(&mut cx, "(2*x*y)^2"), "4*x^2*y^2");
+    assert_eq!(t(&mut cx, "sqrt(4)"), "2");
+    assert_eq!(t(&mut cx, "sqrt(8)"), "2*sqrt(2)");
+    assert_eq!(t(&mut cx, "sqrt(2)*sqrt(2)"), "2");
+    assert_eq!(t(&mut cx, "(x^(1/2))^2"), "x");
+    assert_eq!(t(&mut cx, "(x^2)^(1/2)"), "abs(x)");
+    assert_eq!(t(&mut cx, "2^10"), "1024");
+    assert_eq!(t(&mut cx, "(2/3)^(-2)"), "9/4");
+}
+
+#[test]
+fn floats_are_contagious_and_kept() {
+    let mut cx = Ctx::new();
+    assert_eq!(t(&mut cx, "0.5 + 1/2"), "1.0");
+    assert_eq!(t(&mut cx, "2.0*x"), "2.0*x");
+    assert_eq!(t(&mut cx, "x + 0.25*x"), "1.25*x");
+    let f = cx.float(2.0);
+    let i = cx.int(2);
+    assert_ne!(f, i, "a float literal is not the exact integer");
+    let z = cx.float(-0.0);
+    assert_eq!(z, cx.float(0.0));
+    assert!(cx.is_zero(z));
+}
+
+#[test]
+fn order_does_not_depend_on_creation_order() {
+    let mut a = Ctx::new();
+    let mut b = Ctx::new();
+    // create symbols in opposite orders
+    for s in ["x2", "gamma", "x1"] {
+        a.sym(s);
+    }
+    for s in ["x1", "gamma", "x2"] {
+        b.sym(s);
+    }
+    let src = "x2*abs(x1)*gamma + x1 - gamma*x2^2";
+    let ea = a.parse(src).unwrap();
+    let eb = b.parse(src).unwrap();
+    assert_eq!(a.to_text(ea), b.to_text(eb));
+    assert_eq!(a.to_text(ea), "gamma*abs(x1)*x2 - gamma*x2^2 + x1");
+}
+
+#[test]
+fn abs_and_sign_canonical_forms() {
+    let mut cx = Ctx::new();
+    assert_eq!(t(&mut cx, "sign(x)*x"), "abs(x)");
+    assert_eq!(t(&mut cx, "sign(x)*x^3"), "abs(x)*x^2");
+    assert_eq!(t(&mut cx, "sign(x)*abs(x)"), "x");
+    assert_eq!(t(&mut cx, "abs(x)*abs(x)"), "x^2");
+    assert_eq!(t(&mut cx, "abs(x)^2"), "x^2");
+    assert_eq!(t(&mut cx, "abs(x)^4"), "x^4");
+    assert_eq!(t(&mut cx, "abs(x)^3"), "abs(x)*x^2");
+    assert_eq!(t(&mut cx, "sign(x)^2"), "sign(x)^2", "sign(x)^2 is 0 at 0, not 1");
+    assert_eq!(t(&mut cx, "sign(x)^3"), "sign(x)");
+    assert_eq!(t(&mut cx, "sign(x)^2*x"), "x");
+    assert_eq!(t(&mut cx, "abs(-3*x)"), "3*abs(x)");
+    assert_eq!(t(&mut cx, "abs(x*y)"), "abs(x)*abs(y)");
+    assert_eq!(t(&mut cx, "abs(x)*abs(y)"), "abs(x)*abs(y)");
+    assert_eq!(t(&mut cx, "sign(-2*x)"), "-sign(x)");
+    assert_eq!(t(&mut cx, "abs(abs(x))"), "abs(x)");
+    assert_eq!(t(&mut cx, "abs(y - x)"), "abs(x - y)");
+    assert_eq!(t(&mut cx, "sign(0)"), "0");
+    assert_eq!(t(&mut cx, "sign(-1/2)"), "-1");
+}
+
+#[test]
+fn function_symmetries_and_folding() {
+    let mut cx = Ctx::new();
+    assert_eq!(t(&mut cx, "sin(-x)"), "-sin(x)");
+    assert_eq!(t(&mut cx, "cos(-x)"), "cos(x)");
+    assert_eq!(t(&mut cx, "sin(b - a)"), "-sin(a - b)");
+    assert_eq!(t(&mut cx, "sin(0) + cos(0) + exp(0) + ln(1)"), "2");
+    assert_eq!(t(&mut cx, "sin(1)"), "sin(1)", "exact arguments stay exact");
+    assert_eq!(t(&mut cx, "exp(ln(x))"), "x");
+    assert_eq!(t(&mut cx, "min(y, x)"), "min(x, y)");
+    assert_eq!(t(&mut cx, "max(2, 3)"), "3");
+    assert_eq!(t(&mut cx, "sat(5, 0, 1)"), "1");
+    assert_eq!(t(&mut cx, "sat(x, 2, 1)"), "1", "lo > hi saturates to hi");
+    assert_eq!(t(&mut cx, "ite(1 < 2, x, y)"), "x");
+    assert_eq!(t(&mut cx, "ite(x < y, z, z)"), "z");
+    let half = cx.float(0.5);
+    let s = cx.sin(half);
+    assert_eq!(cx.as_f64(s), Some(0.5f64.sin()));
+}
+
+#[test]
+fn func_checks_arity_and_call_knows_names() {
+    let mut cx = Ctx::new();
+    let x = cx.sym("x");
+    assert!(matches!(
+        cx.func(Func::Atan2, &[x]),
+        Err(ExprError::Arity { expected: 2, got: 1, .. })
+    ));
+    assert_eq!(cx.func(Func::Sqrt, &[x]).unwrap(), cx.sqrt(x));
+    assert!(matches!(
+        cx.call("frobnicate", &[x]),
+        Err(ExprError::UnknownFunction { .. })
+    ));
+    let p = cx.call("pow", &[x, x]).unwrap();
+    assert!(matches!(cx.node(p), Node::Pow { .. }));
+    let y = cx.sym("y");
+    let one = cx.one();
+    let zero = cx.zero();
+    let i = cx.func(Func::Ite(Cmp::Lt), &[x, y, one, zero]).unwrap();
+    assert_eq!(cx.to_text(i), "ite(x < y, 1, 0)");
+}
+
+#[test]
+fn division_by_literal_zero_is_an_error() {
+    let mut cx = Ctx::new();
+    let x = cx.sym("x");
+    let z = cx.zero();
+    assert_eq!(cx.div(x, z), Err(ExprError::DivisionByZero));
+    let fz = cx.float(0.0);
+    assert_eq!(cx.div(x, fz), Err(ExprError::DivisionByZero));
+    let d = cx.sub(x, x);
+    assert_eq!(cx.div(x, d), Err(ExprError::DivisionByZero));
+    let two = cx.int(2);
+    let h = cx.div(x, two).unwrap();
+    assert_eq!(cx.to_text(h), "x/2");
+}
+
+#[test]
+fn node_view_exposes_canonical_structure() {
+    let mut cx = Ctx::new();
+    let e = cx.parse("3*x^2*y/4").unwrap();
+    match cx.node(e) {
+        Node::Mul { coeff, factors } => {
+            assert_eq!(*coeff, Num::Rat(Rational::new(3, 4).unwrap()));
+            assert_eq!(factors.len(), 2);
+            assert_eq!(factors[0].1, Rational::int(2));
+        }
+        other => panic!("expected a product, got {other:?}"),
+    }
+    let x = cx.sym("x");
+    assert_eq!(cx.symbol_name(x), Some("x"));
+    assert_eq!(cx.symbol_name(e), None);
+    let fs = cx.free_symbols(e);
+    let names: Vec<_> = fs.iter().map(|&s| cx.symbol_name(s).unwrap()).collect();
+    assert_eq!(names, ["x", "y"]);
+    assert!(cx.depends_on(e, x));
+    let z = cx.sym("z");
+    assert!(!cx.depends_on(e, z));
+}
+
+#[test]
+fn rational_overflow_falls_back_to_float_without_panic() {
+    let mut cx = Ctx::new();
+    let big = cx.int(i64::MAX);
+    let s = cx.add(&[big, big]);
+    assert!(matches!(cx.node(s), Node::Num(Num::Float(_))));
+    let p = cx.powi(big, 5);
+    assert!(cx.as_f64(p).unwrap() > 1e90);
+    let r = cx.rat(1, 0);
+    assert_eq!(cx.as_f64(r), Some(f64::INFINITY));
+}
+
+#[test]
+fn same_calls_give_identical_output() {
+    let run = || {
+        let mut cx = Ctx::new();
+        let e = cx
+            .parse("gamma*abs(x1)*x2^2/2 + sin(q - p)*cos(r) - sat(u, lo, hi)")
+            .unwrap();
+        let x2 = cx.sym("x2");
+        let d = cx.diff(e, x2);
+        (cx.to_text(e), cx.to_text(d), cx.to_latex(e), e, d)
+    };
+    assert_eq!(run(), run());
+}

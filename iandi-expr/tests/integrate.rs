@@ -1,0 +1,138 @@
+//! Integration of the regressor class; errors for everything else.
+
+use iandi_expr::{Ctx, ExprError, Id};
+
+fn integ(cx: &mut Ctx, s: &str, v: &str) -> Result<String, ExprError> {
+    let e = cx.parse(s)?;
+    let v = cx.sym(v);
+    let i = cx.integrate(e, v)?;
+    Ok(cx.to_text(i))
+}
+
+#[test]
+fn wing_rock_beta() {
+    let mut cx = Ctx::new();
+    let x2 = cx.sym("x2");
+    let g = cx.sym("gamma");
+    let psi: Vec<Id> = ["1", "x1", "x2", "abs(x1)*x2", "abs(x2)*x2"]
+        .iter()
+        .map(|s| cx.parse(s).unwrap())
+        .collect();
+    let beta: Vec<String> = psi
+        .iter()
+        .map(|&p| {
+            let i = cx.integrate(p, x2).unwrap();
+            let b = cx.mul(&[g, i]);
+            cx.to_text(b)
+        })
+        .collect();
+    assert_eq!(
+        beta,
+        [
+            "gamma*x2",
+            "gamma*x1*x2",
+            "gamma*x2^2/2",
+            "gamma*abs(x1)*x2^2/2",
+            "gamma*abs(x2)*x2^2/3"
+        ]
+    );
+}
+
+#[test]
+fn example1_beta() {
+    let mut cx = Ctx::new();
+    assert_eq!(integ(&mut cx, "gamma*x^2", "x").unwrap(), "gamma*x^3/3");
+}
+
+#[test]
+fn polynomials_and_free_factors() {
+    let mut cx = Ctx::new();
+    assert_eq!(integ(&mut cx, "3*x^2 + 2*x + 1", "x").unwrap(), "x + x^2 + x^3");
+    assert_eq!(integ(&mut cx, "a*(x + b)^2", "x").unwrap(), "a*b*x^2 + a*b^2*x + a*x^3/3");
+    assert_eq!(integ(&mut cx, "sqrt(x)", "x").unwrap(), "2*x^(3/2)/3");
+    assert_eq!(integ(&mut cx, "sin(y)", "x").unwrap(), "x*sin(y)");
+}
+
+#[test]
+fn abs_and_sign_times_powers() {
+    let mut cx = Ctx::new();
+    assert_eq!(integ(&mut cx, "abs(x)", "x").unwrap(), "abs(x)*x/2");
+    assert_eq!(integ(&mut cx, "abs(x)*x^2", "x").unwrap(), "abs(x)*x^3/4");
+    assert_eq!(integ(&mut cx, "sign(x)", "x").unwrap(), "abs(x)");
+    // sign(x)*x^3 is canonically |x|*x^2
+    assert_eq!(integ(&mut cx, "sign(x)*x^3", "x").unwrap(), "abs(x)*x^3/4");
+    assert_eq!(integ(&mut cx, "k*abs(y)*x", "x").unwrap(), "k*x^2*abs(y)/2");
+}
+
+#[test]
+fn trig_and_exp_of_affine_arguments_vanish_at_zero() {
+    let mut cx = Ctx::new();
+    assert_eq!(integ(&mut cx, "cos(x)", "x").unwrap(), "sin(x)");
+    assert_eq!(integ(&mut cx, "sin(x)", "x").unwrap(), "-cos(x) + 1");
+    assert_eq!(integ(&mut cx, "exp(2*x)", "x").unwrap(), "exp(2*x)/2 - 1/2");
+    assert_eq!(
+        integ(&mut cx, "cos(a*x + b)", "x").unwrap(),
+        "(sin(a*x + b) - sin(b))/a"
+    );
+}
+
+#[test]
+fn integrals_differentiate_back_and_vanish_at_zero() {
+    let mut cx = Ctx::new();
+    let x = cx.sym("x");
+    for src in [
+        "abs(x)*x^3 + 2*x - 5",
+        "sign(x)*x^2*k",
+        "abs(x)*(x + 1)^2",
+        "sin(3*x - 1)*q + exp(-x/2)",
+        "cos(2*x + c)",
+    ] {
+        let e = cx.parse(src).unwrap();
+        let i = cx.integrate(e, x).unwrap();
+        let d = cx.diff(i, x);
+        for &xv in &[-1.7, -0.3, 0.45, 2.2] {
+            let env = |n: &str| match n {
+                "x" => Some(xv),
+                "k" => Some(1.3),
+                "q" => Some(-0.7),
+                "c" => Some(0.2),
+                _ => None,
+            };
+            let a = cx.eval(e, &env).unwrap();
+            let b = cx.eval(d, &env).unwrap();
+            assert!((a - b).abs() < 1e-12 * (1.0 + a.abs()), "{src}: {a} vs {b}");
+        }
+        let at0 = cx
+            .eval(i, &|n| match n {
+                "x" => Some(0.0),
+                _ => Some(0.9),
+            })
+            .unwrap();
+        assert!(at0.abs() < 1e-15, "{src}: integral at 0 is {at0}");
+    }
+}
+
+#[test]
+fn out_of_class_terms_are_errors_naming_the_term() {
+    let mut cx = Ctx::new();
+    for (src, term) in [
+        ("x + 1/x", "1/x"),
+        ("tan(x)", "tan(x)"),
+        ("x*sin(x)", "sin(x)*x"),
+        ("abs(x + 1)", "abs(x + 1)"),
+        ("sin(x^2)", "sin(x^2)"),
+        ("abs(x)*sign(x)*y + exp(x)*x", "exp(x)*x"),
+        ("x^(-1/2)", "1/sqrt(x)"),
+    ] {
+        match integ(&mut cx, src, "x") {
+            Err(ExprError::NotIntegrable { term: t, var }) => {
+                assert_eq!(t, term, "{src}");
+                assert_eq!(var, "x");
+            }
+            other => panic!("{src}: expected NotIntegrable, got {other:?}"),
+        }
+    }
+    let e = cx.parse("x").unwrap();
+    let s = cx.parse("x + 1").unwrap();
+    assert!(matches!(cx.integrate(e, s), Err(ExprError::NotASymbol { .. })));
+}

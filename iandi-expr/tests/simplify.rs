@@ -1,0 +1,229 @@
+//! Simplification rules the control designs need, expansion, factoring,
+//! trigonometric simplification, degree/coeff/solve.
+
+use iandi_expr::{Ctx, ExprError, Id};
+
+fn p(cx: &mut Ctx, s: &str) -> Id {
+    cx.parse(s).unwrap()
+}
+
+fn simp(cx: &mut Ctx, s: &str) -> String {
+    let e = p(cx, s);
+    let r = cx.simplify(e);
+    cx.to_text(r)
+}
+
+#[test]
+fn sign_times_x_is_abs() {
+    let mut cx = Ctx::new();
+    assert_eq!(simp(&mut cx, "sign(x)*x"), "abs(x)");
+    assert_eq!(simp(&mut cx, "3*x*sign(x)*y"), "3*abs(x)*y");
+}
+
+#[test]
+fn abs_squared_is_square() {
+    let mut cx = Ctx::new();
+    assert_eq!(simp(&mut cx, "abs(x)*abs(x)"), "x^2");
+    assert_eq!(simp(&mut cx, "abs(x)^2"), "x^2");
+    assert_eq!(simp(&mut cx, "abs(x)^6"), "x^6");
+    assert_eq!(simp(&mut cx, "abs(x)^(-2)"), "1/x^2");
+    assert_eq!(simp(&mut cx, "abs(x1)*x2*abs(x1)*x2"), "x1^2*x2^2");
+}
+
+#[test]
+fn abs_of_products_splits_and_products_of_abs_stay() {
+    let mut cx = Ctx::new();
+    // documented rule: |x*y| -> |x|*|y| (exposes |x|*|x| = x^2); never merged back
+    assert_eq!(simp(&mut cx, "abs(x*y)"), "abs(x)*abs(y)");
+    assert_eq!(simp(&mut cx, "abs(x*y)*abs(x)"), "x^2*abs(y)");
+    assert_eq!(simp(&mut cx, "abs(x)*abs(y)"), "abs(x)*abs(y)");
+}
+
+#[test]
+fn sign_times_abs_is_x_and_sign_squared_is_not_one() {
+    let mut cx = Ctx::new();
+    assert_eq!(simp(&mut cx, "sign(x)*abs(x)"), "x");
+    assert_eq!(simp(&mut cx, "sign(x)^2"), "sign(x)^2");
+    let e = p(&mut cx, "sign(x)^2");
+    let v = cx.eval(e, &|_| Some(0.0)).unwrap();
+    assert_eq!(v, 0.0);
+}
+
+#[test]
+fn derivative_of_abs_is_sign() {
+    let mut cx = Ctx::new();
+    let x = cx.sym("x");
+    let e = cx.abs(x);
+    let d = cx.diff(e, x);
+    assert_eq!(cx.to_text(d), "sign(x)");
+}
+
+#[test]
+fn pythagorean_identity_with_cofactors() {
+    let mut cx = Ctx::new();
+    assert_eq!(simp(&mut cx, "sin(t)^2 + cos(t)^2"), "1");
+    assert_eq!(simp(&mut cx, "a*sin(t)^2 + a*cos(t)^2"), "a");
+    assert_eq!(simp(&mut cx, "x + 3*a*b*sin(t)^2 + 3*a*b*cos(t)^2"), "3*a*b + x");
+    assert_eq!(simp(&mut cx, "2*sin(t)^2 + 3*cos(t)^2"), "-sin(t)^2 + 3");
+    assert_eq!(simp(&mut cx, "sin(t)^2 + cos(u)^2"), "sin(t)^2 + cos(u)^2");
+    assert_eq!(
+        simp(&mut cx, "sin(x+y)^2*z + cos(x+y)^2*z + sin(x + y)^4 + 2*sin(x+y)^2*cos(x+y)^2 + cos(x+y)^4"),
+        "z + 1"
+    );
+}
+
+#[test]
+fn wing_rock_regressor_derivative_simplifies() {
+    let mut cx = Ctx::new();
+    let x2 = cx.sym("x2");
+    // d/dx2(|x2| x2^2 / 3) = sign(x2) x2^2/3 + 2|x2| x2/3 = |x2| x2
+    let e = p(&mut cx, "abs(x2)*x2^2/3");
+    let d = cx.diff(e, x2);
+    assert_eq!(cx.to_text(d), "abs(x2)*x2");
+    let e = p(&mut cx, "abs(x1)*x2^2/2");
+    let d = cx.diff(e, x2);
+    assert_eq!(cx.to_text(d), "abs(x1)*x2");
+}
+
+#[test]
+fn wing_rock_off_manifold_entries_are_products_of_the_regressor() {
+    let mut cx = Ctx::new();
+    let x2 = cx.sym("x2");
+    let g = cx.sym("gamma");
+    let psi: Vec<Id> = ["1", "x1", "x2", "abs(x1)*x2", "abs(x2)*x2"]
+        .iter()
+        .map(|s| p(&mut cx, s))
+        .collect();
+    let mut rows = Vec::new();
+    for &pi in &psi {
+        let i = cx.integrate(pi, x2).unwrap();
+        let beta = cx.mul(&[g, i]);
+        let db = cx.diff(beta, x2);
+        let row: Vec<String> = psi
+            .iter()
+            .map(|&pj| {
+                let m = cx.mul(&[db, pj]);
+                let m = cx.neg(m);
+                let m = cx.simplify(m);
+                cx.to_text(m)
+            })
+            .collect();
+        rows.push(row.join(", "));
+    }
+    insta::assert_snapshot!(rows.join("\n"));
+    assert_eq!(
+        rows[3],
+        "-gamma*abs(x1)*x2, -gamma*abs(x1)*x1*x2, -gamma*abs(x1)*x2^2, -gamma*x1^2*x2^2, -gamma*abs(x1)*abs(x2)*x2^2"
+    );
+    assert!(!rows.join("").contains("sign"), "no sign() left: {rows:?}");
+}
+
+#[test]
+fn expand_distributes() {
+    let mut cx = Ctx::new();
+    let e = p(&mut cx, "(x + 1)^3");
+    let x = cx.expand(e);
+    assert_eq!(cx.to_text(x), "3*x + 3*x^2 + x^3 + 1");
+    let e = p(&mut cx, "(a + b)*(a - b) + b^2");
+    let x = cx.expand(e);
+    assert_eq!(cx.to_text(x), "a^2");
+    let e = p(&mut cx, "sin((x + 1)^2)*(y + 1)");
+    let x = cx.expand(e);
+    assert_eq!(
+        cx.to_text(x),
+        "sin(2*x + x^2 + 1) + sin(2*x + x^2 + 1)*y"
+    );
+    let e = p(&mut cx, "1/(x + y)^2*(x + y)");
+    let x = cx.expand(e);
+    assert_eq!(cx.to_text(x), "1/(x + y)");
+}
+
+#[test]
+fn factor_terms_pulls_common_factors() {
+    let mut cx = Ctx::new();
+    let e = p(&mut cx, "s1^2*cos(z) + s2^2*cos(z)");
+    let f = cx.factor_terms(e);
+    assert_eq!(cx.to_text(f), "(s1^2 + s2^2)*cos(z)");
+    let e = p(&mut cx, "x^2*y + x^3");
+    let f = cx.factor_terms(e);
+    assert_eq!(cx.to_text(f), "x^2*(x + y)");
+    let e = p(&mut cx, "x + 1");
+    assert_eq!(cx.factor_terms(e), e);
+}
+
+#[test]
+fn trig_simplify_collapses_rotation_products() {
+    let mut cx = Ctx::new();
+    let e = p(
+        &mut cx,
+        "s1*(s1*cos(A - z)*cos(A) + s1*sin(A - z)*sin(A)) + s2*(s2*cos(A - z)*cos(A) + s2*sin(A - z)*sin(A))",
+    );
+    let t = cx.trig_simplify(e);
+    assert_eq!(cx.to_text(t), "(s1^2 + s2^2)*cos(z)");
+    let e = p(&mut cx, "sin(a + b) - sin(a)*cos(b)");
+    let t = cx.trig_simplify(e);
+    assert_eq!(cx.to_text(t), "cos(a)*sin(b)");
+    let e = p(&mut cx, "cos(x)^2");
+    let t = cx.trig_simplify(e);
+    assert_eq!(cx.to_text(t), "cos(x)^2", "never bigger than the input");
+}
+
+#[test]
+fn degree_coeff_and_solve_linear() {
+    let mut cx = Ctx::new();
+    let u = cx.sym("u");
+    let x = cx.sym("x");
+    let e = p(&mut cx, "(u + x)^2 - u^2 + 3*sin(x)*u + 7");
+    assert_eq!(cx.degree(e, u), Some(1));
+    assert_eq!(cx.degree(e, x), None);
+    let c1 = cx.coeff(e, u, 1);
+    assert_eq!(cx.to_text(c1), "3*sin(x) + 2*x");
+    let c0 = cx.coeff(e, u, 0);
+    assert_eq!(cx.to_text(c0), "x^2 + 7");
+    let sol = cx.solve_linear(e, u).unwrap();
+    let back = cx.subs(e, &[(u, sol)]);
+    let v = cx
+        .eval(back, &|n| (n == "x").then_some(0.7))
+        .unwrap();
+    assert!(v.abs() < 1e-12, "residual {v}");
+    let q = p(&mut cx, "u^2 + 1");
+    assert_eq!(cx.degree(q, u), Some(2));
+    assert!(matches!(cx.solve_linear(q, u), Err(ExprError::NotLinear { .. })));
+    let s = p(&mut cx, "sin(u)");
+    assert_eq!(cx.degree(s, u), None);
+    // degree in a non-symbol node
+    let sx = p(&mut cx, "sin(x)");
+    let e2 = p(&mut cx, "2*sin(x)^3 + x");
+    assert_eq!(cx.degree(e2, sx), Some(3));
+    let c3 = cx.coeff(e2, sx, 3);
+    assert_eq!(cx.to_text(c3), "2");
+}
+
+#[test]
+fn subs_is_simultaneous_and_accepts_any_key() {
+    let mut cx = Ctx::new();
+    let x = cx.sym("x");
+    let y = cx.sym("y");
+    let e = p(&mut cx, "x^2 + 2*y");
+    let s = cx.subs(e, &[(x, y), (y, x)]);
+    assert_eq!(cx.to_text(s), "2*x + y^2");
+    let sx = p(&mut cx, "sin(x)");
+    let z = cx.sym("z");
+    let e = p(&mut cx, "sin(x)^2 + x");
+    let s = cx.subs(e, &[(sx, z)]);
+    assert_eq!(cx.to_text(s), "x + z^2");
+    // substitution re-canonicalises: sign(x)*y with y -> x gives |x|
+    let e = p(&mut cx, "sign(x)*y");
+    let s = cx.subs(e, &[(y, x)]);
+    assert_eq!(cx.to_text(s), "abs(x)");
+}
+
+#[test]
+fn simplify_is_idempotent_and_memoised() {
+    let mut cx = Ctx::new();
+    let e = p(&mut cx, "a*sin(t)^2 + a*cos(t)^2 + sign(x)*x");
+    let s1 = cx.simplify(e);
+    let s2 = cx.simplify(s1);
+    assert_eq!(s1, s2);
+    assert_eq!(cx.to_text(s1), "a + abs(x)");
+}
