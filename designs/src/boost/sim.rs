@@ -17,7 +17,9 @@
 //! are events of the hybrid driver, which stops exactly there.
 //! Discontinuous conduction (inductor current reaching 0 with the diode
 //! blocking) is a kink inside the open phase, handled by the plant's
-//! right-hand side (current held at 0) and the adaptive step control.
+//! right-hand side (current held at 0) and the adaptive step control: within
+//! the step that reaches zero the current undershoots by about the integrator
+//! tolerance (measured ≈ 2.7·rtol A), and the next sample instant clamps it.
 
 use iandi_runtime::{
     simulate, simulate_dense, Design, Dopri5, Hybrid, OdeSystem, Output, Periodic, Recording,
@@ -81,7 +83,7 @@ impl Experiment {
     fn validate(&self) -> Result<(), SimError> {
         let ok = self.t_end.is_finite() && self.t_end > 0.0 && self.t_pre.is_finite() && self.t_pre >= 0.0;
         let pos = [self.circuit.l, self.circuit.c, self.e.before, self.e.after, self.r.before, self.r.after, self.ys.before, self.ys.after];
-        if !ok || pos.iter().any(|v| !(v.is_finite() && *v > 0.0)) || !(self.circuit.r_l >= 0.0) {
+        if !ok || pos.iter().any(|v| !(v.is_finite() && *v > 0.0)) || self.circuit.r_l.is_nan() || self.circuit.r_l < 0.0 {
             return Err(SimError::InvalidInput { message: format!("invalid boost experiment {self:?}") });
         }
         Ok(())
