@@ -9,7 +9,9 @@
 //!   (`sign(u)^2` is *not* `1`: it is `0` at `u = 0`),
 //! * `sign(u) * u^n -> |u| * u^(n-1)` for integer `n >= 1` (so `sign(x)*x = |x|`),
 //! * `sign(u) * |u| -> u`,
-//! * `sign(u)^2 * u^n -> u^n` and `sign(u)^2 * |u| -> |u|` (`n >= 1`).
+//! * `sign(u)^2 * u^n -> u^n` and `sign(u)^2 * |u| -> |u|` (`n >= 1`),
+//! * a sum under an integer power starts with a positive term:
+//!   `(-x + y)^3 -> -(x - y)^3` (so `-(a + b)*c` is one node however written).
 //!
 //! `|x|*|y|` is deliberately *not* merged into `|x*y|`; the opposite direction
 //! is canonical (`abs` of a product splits into a product of `abs`), which
@@ -174,6 +176,9 @@ impl Ctx {
             }
         }
         merged.retain(|t| !t.1.is_zero());
+        for t in merged.iter_mut() {
+            t.1 = unit_coeff(t.1);
+        }
         if merged.is_empty() {
             return self.num(constant);
         }
@@ -207,7 +212,7 @@ impl Ctx {
                 self.finish_add(c.mul(constant), terms)
             }
             Node::Mul { coeff, factors } => {
-                let k = c.mul(coeff);
+                let k = unit_coeff(c.mul(coeff));
                 if k.is_zero() {
                     return self.zero();
                 }
@@ -217,7 +222,7 @@ impl Ctx {
                 self.intern(Node::Mul { coeff: k, factors })
             }
             _ => self.intern(Node::Mul {
-                coeff: c,
+                coeff: unit_coeff(c),
                 factors: vec![(a, Rational::ONE)],
             }),
         }
@@ -296,6 +301,7 @@ impl Ctx {
         if factors.is_empty() {
             return self.num(coeff);
         }
+        let coeff = unit_coeff(coeff);
         if factors.len() == 1 && factors[0].1.is_one() {
             let b = factors[0].0;
             return self.scale(coeff, b);
@@ -337,6 +343,23 @@ impl Ctx {
                     func: Func::Sign, ..
                 } if e.is_integer() && e.numer() >= 3 => {
                     out.push((b, Rational::int(if e.numer() % 2 == 1 { 1 } else { 2 })));
+                    changed = true;
+                }
+                Node::Pow { base, exp } if e.is_integer() && !e.is_one() => {
+                    // (b^y)^n = b^(n*y): a symbolic power is one factor with exponent 1
+                    let n = self.num(Num::Rat(e));
+                    let ne = self.mul(&[exp, n]);
+                    let p = self.pow(base, ne);
+                    out.push((p, Rational::ONE));
+                    changed = true;
+                }
+                Node::Add { .. } if e.is_integer() && self.leading_negative(b) => {
+                    // (-s)^n = (-1)^n s^n: sums under integer powers start positive
+                    let nb = self.neg(b);
+                    if e.numer() % 2 != 0 {
+                        *coeff = coeff.neg();
+                    }
+                    out.push((nb, e));
                     changed = true;
                 }
                 _ => out.push((b, e)),
@@ -570,4 +593,16 @@ fn root_split(r: Rational, frac: Rational) -> Option<(Rational, Rational)> {
     let sign = if s.is_negative() { -1 } else { 1 };
     let out = Rational::new(sign * i64::try_from(outside).ok()?, b)?;
     Some((out, Rational::int(i64::try_from(m).ok()?)))
+}
+
+/// Coefficients `1.0` and `-1.0` are the exact `1` and `-1` (a unit factor
+/// prints as nothing, so it must not carry float-ness).
+fn unit_coeff(c: Num) -> Num {
+    if c.is_one() {
+        Num::ONE
+    } else if c.to_f64() == -1.0 {
+        Num::MINUS_ONE
+    } else {
+        c
+    }
 }

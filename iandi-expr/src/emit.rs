@@ -14,8 +14,9 @@
 //!   `p/q` is emitted as `(p.0_f64 / q.0_f64)` — the correctly rounded IEEE
 //!   quotient, exactly the `f64` nearest to `p/q` (for `|p|, q < 2^53`), which
 //!   the compiler folds; floats use the shortest round-trip text (`0.1_f64`).
-//! * Powers: `powi(n)` for integer exponents (negative exponents become a
-//!   division), `sqrt()` for `1/2`, `powf` otherwise.
+//! * Powers: `powi(n)` for integer exponents, `sqrt()` for `1/2`, `powf`
+//!   otherwise; negative exponents become a division (`y / x.powi(2)`,
+//!   `1.0_f64 / x.sqrt()`).
 //! * Functions call `f64` methods: `sin() cos() tan() atan() asin() acos()
 //!   tanh() exp() ln() abs()`, `y.atan2(x)`, `a.min(b)`, `a.max(b)`;
 //!   `sat(v, lo, hi)` is `v.max(lo).min(hi)` (never `f64::clamp`, which panics
@@ -197,7 +198,7 @@ impl Builder<'_> {
             num.push(IrExpr::Lit(coeff.abs()));
         }
         for &(b, e) in factors {
-            if e.is_negative() && e.is_integer() {
+            if e.is_negative() {
                 den.push(self.power(b, e.neg()));
             } else {
                 num.push(self.power(b, e));

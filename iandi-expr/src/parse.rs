@@ -14,7 +14,8 @@
 //! name    := [A-Za-z_][A-Za-z0-9_]* ('[' digits ']')*
 //! ```
 //! Integers are exact; a number with `.` or an exponent is an `f64`; the
-//! names `inf` and `nan` are not special (they are symbols).
+//! names `inf` and `nan` are the non-finite floats (so every printed float
+//! reads back), not symbols.
 
 use crate::arena::Ctx;
 use crate::error::ExprError;
@@ -122,19 +123,27 @@ impl<'a> Parser<'a> {
     }
 
     fn product(&mut self, cx: &mut Ctx) -> Result<Id, ExprError> {
-        let mut acc = self.unary(cx)?;
+        // n-ary: `2*(x + y)*y` is one product (a binary fold would distribute
+        // `2*(x + y)` first)
+        let first = self.unary(cx)?;
+        let mut factors = vec![first];
         loop {
             if self.eat(b'*') {
-                let r = self.unary(cx)?;
-                acc = cx.mul(&[acc, r]);
+                factors.push(self.unary(cx)?);
             } else if self.eat(b'/') {
                 let r = self.unary(cx)?;
-                acc = cx.div(acc, r)?;
+                if cx.is_zero(r) {
+                    return Err(ExprError::DivisionByZero);
+                }
+                factors.push(cx.powi(r, -1));
             } else {
                 break;
             }
         }
-        Ok(acc)
+        if factors.len() == 1 {
+            return Ok(first);
+        }
+        Ok(cx.mul(&factors))
     }
 
     fn unary(&mut self, cx: &mut Ctx) -> Result<Id, ExprError> {
@@ -188,7 +197,11 @@ impl<'a> Parser<'a> {
                 self.pos += 1;
                 return self.call(cx, &name, start);
             }
-            return Ok(cx.sym(&name));
+            return Ok(match name.as_str() {
+                "inf" => cx.float(f64::INFINITY),
+                "nan" => cx.float(f64::NAN),
+                _ => cx.sym(&name),
+            });
         }
         Err(self.err(format!("unexpected `{}`", self.peek_char())))
     }

@@ -175,6 +175,14 @@ impl Ctx {
                 }
             }
         }
+        // `x/(2*(a + b))` would read back as `x/(2*a + 2*b)` (a number times a
+        // single sum distributes), so such a coefficient is divided separately:
+        // `x/2/(a + b)`.
+        let split_den = !den.is_empty()
+            && factors.iter().any(|&(b, e)| {
+                e == Rational::MINUS_ONE && matches!(self.node(b), Node::Add { .. })
+            });
+        let coeff_den = if split_den { den.pop() } else { None };
         for &(b, e) in factors {
             if e.is_negative() {
                 den.push(self.power_text(b, e.neg()));
@@ -193,6 +201,10 @@ impl Ctx {
                 Prec::Product,
             ),
         };
+        if let Some((c, _)) = coeff_den {
+            s = format!("{s}/{c}");
+            p = Prec::Product;
+        }
         if !den.is_empty() {
             let d = if den.len() == 1 && den[0].1 >= Prec::Power {
                 den[0].0.clone()

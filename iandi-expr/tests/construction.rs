@@ -93,7 +93,11 @@ fn abs_and_sign_canonical_forms() {
     assert_eq!(t(&mut cx, "abs(x)^2"), "x^2");
     assert_eq!(t(&mut cx, "abs(x)^4"), "x^4");
     assert_eq!(t(&mut cx, "abs(x)^3"), "abs(x)*x^2");
-    assert_eq!(t(&mut cx, "sign(x)^2"), "sign(x)^2", "sign(x)^2 is 0 at 0, not 1");
+    assert_eq!(
+        t(&mut cx, "sign(x)^2"),
+        "sign(x)^2",
+        "sign(x)^2 is 0 at 0, not 1"
+    );
     assert_eq!(t(&mut cx, "sign(x)^3"), "sign(x)");
     assert_eq!(t(&mut cx, "sign(x)^2*x"), "x");
     assert_eq!(t(&mut cx, "abs(-3*x)"), "3*abs(x)");
@@ -132,7 +136,11 @@ fn func_checks_arity_and_call_knows_names() {
     let x = cx.sym("x");
     assert!(matches!(
         cx.func(Func::Atan2, &[x]),
-        Err(ExprError::Arity { expected: 2, got: 1, .. })
+        Err(ExprError::Arity {
+            expected: 2,
+            got: 1,
+            ..
+        })
     ));
     assert_eq!(cx.func(Func::Sqrt, &[x]).unwrap(), cx.sqrt(x));
     assert!(matches!(

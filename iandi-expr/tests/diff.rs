@@ -89,8 +89,14 @@ fn abs_sign_and_piecewise_rules() {
         ("abs(x)*x^2/3", "abs(x)*x"),
         ("min(x, y)", "ite(x <= y, 1, 0)"),
         ("max(x, y)", "ite(x >= y, 1, 0)"),
-        ("sat(x, lo, hi)", "ite(max(lo, x) <= hi, ite(x >= lo, 1, 0), 0)"),
-        ("ite(y < 0, x^2, 3*x)", "2*x*ite(y < 0, 1, 0) + 3*ite(y < 0, 0, 1)"),
+        (
+            "sat(x, lo, hi)",
+            "ite(max(lo, x) <= hi, ite(x >= lo, 1, 0), 0)",
+        ),
+        (
+            "ite(y < 0, x^2, 3*x)",
+            "2*x*ite(y < 0, 1, 0) + 3*ite(y < 0, 0, 1)",
+        ),
         ("tan(x)", "1/cos(x)^2"),
         ("atan2(y, x)", "-y/(x^2 + y^2)"),
     ];
@@ -119,7 +125,10 @@ fn memoised_walk_has_no_exponential_swell() {
     let created = cx.len() - before;
     assert!(created < 40 * 40, "created {created} nodes");
     assert!(cx.dag_size(&[d]) < 2000);
-    assert!(cx.tree_size(&[d]) > 1u64 << 30, "the tree form would be huge");
+    assert!(
+        cx.tree_size(&[d]) > 1u64 << 30,
+        "the tree form would be huge"
+    );
     assert!(dt.as_millis() < 500, "took {dt:?}");
     let v = cx.eval(d, &|_| Some(0.3)).unwrap();
     assert!(v.is_finite());

@@ -47,9 +47,17 @@ fn example1_beta() {
 #[test]
 fn polynomials_and_free_factors() {
     let mut cx = Ctx::new();
-    assert_eq!(integ(&mut cx, "3*x^2 + 2*x + 1", "x").unwrap(), "x + x^2 + x^3");
-    assert_eq!(integ(&mut cx, "a*(x + b)^2", "x").unwrap(), "a*b*x^2 + a*b^2*x + a*x^3/3");
+    assert_eq!(
+        integ(&mut cx, "3*x^2 + 2*x + 1", "x").unwrap(),
+        "x + x^2 + x^3"
+    );
+    assert_eq!(
+        integ(&mut cx, "a*(x + b)^2", "x").unwrap(),
+        "a*b*x^2 + a*b^2*x + a*x^3/3"
+    );
     assert_eq!(integ(&mut cx, "sqrt(x)", "x").unwrap(), "2*x^(3/2)/3");
+    // convergent at 0: n > -1
+    assert_eq!(integ(&mut cx, "1/sqrt(x)", "x").unwrap(), "2*sqrt(x)");
     assert_eq!(integ(&mut cx, "sin(y)", "x").unwrap(), "x*sin(y)");
 }
 
@@ -122,7 +130,7 @@ fn out_of_class_terms_are_errors_naming_the_term() {
         ("abs(x + 1)", "abs(x + 1)"),
         ("sin(x^2)", "sin(x^2)"),
         ("abs(x)*sign(x)*y + exp(x)*x", "exp(x)*x"),
-        ("x^(-1/2)", "1/sqrt(x)"),
+        ("x^(-3/2)", "1/x^(3/2)"),
     ] {
         match integ(&mut cx, src, "x") {
             Err(ExprError::NotIntegrable { term: t, var }) => {
@@ -134,5 +142,8 @@ fn out_of_class_terms_are_errors_naming_the_term() {
     }
     let e = cx.parse("x").unwrap();
     let s = cx.parse("x + 1").unwrap();
-    assert!(matches!(cx.integrate(e, s), Err(ExprError::NotASymbol { .. })));
+    assert!(matches!(
+        cx.integrate(e, s),
+        Err(ExprError::NotASymbol { .. })
+    ));
 }

@@ -63,11 +63,17 @@ fn pythagorean_identity_with_cofactors() {
     let mut cx = Ctx::new();
     assert_eq!(simp(&mut cx, "sin(t)^2 + cos(t)^2"), "1");
     assert_eq!(simp(&mut cx, "a*sin(t)^2 + a*cos(t)^2"), "a");
-    assert_eq!(simp(&mut cx, "x + 3*a*b*sin(t)^2 + 3*a*b*cos(t)^2"), "3*a*b + x");
+    assert_eq!(
+        simp(&mut cx, "x + 3*a*b*sin(t)^2 + 3*a*b*cos(t)^2"),
+        "3*a*b + x"
+    );
     assert_eq!(simp(&mut cx, "2*sin(t)^2 + 3*cos(t)^2"), "-sin(t)^2 + 3");
     assert_eq!(simp(&mut cx, "sin(t)^2 + cos(u)^2"), "sin(t)^2 + cos(u)^2");
     assert_eq!(
-        simp(&mut cx, "sin(x+y)^2*z + cos(x+y)^2*z + sin(x + y)^4 + 2*sin(x+y)^2*cos(x+y)^2 + cos(x+y)^4"),
+        simp(
+            &mut cx,
+            "sin(x+y)^2*z + cos(x+y)^2*z + sin(x + y)^4 + 2*sin(x+y)^2*cos(x+y)^2 + cos(x+y)^4"
+        ),
         "z + 1"
     );
 }
@@ -129,10 +135,7 @@ fn expand_distributes() {
     assert_eq!(cx.to_text(x), "a^2");
     let e = p(&mut cx, "sin((x + 1)^2)*(y + 1)");
     let x = cx.expand(e);
-    assert_eq!(
-        cx.to_text(x),
-        "sin(2*x + x^2 + 1) + sin(2*x + x^2 + 1)*y"
-    );
+    assert_eq!(cx.to_text(x), "sin(2*x + x^2 + 1) + sin(2*x + x^2 + 1)*y");
     let e = p(&mut cx, "1/(x + y)^2*(x + y)");
     let x = cx.expand(e);
     assert_eq!(cx.to_text(x), "1/(x + y)");
@@ -182,13 +185,14 @@ fn degree_coeff_and_solve_linear() {
     assert_eq!(cx.to_text(c0), "x^2 + 7");
     let sol = cx.solve_linear(e, u).unwrap();
     let back = cx.subs(e, &[(u, sol)]);
-    let v = cx
-        .eval(back, &|n| (n == "x").then_some(0.7))
-        .unwrap();
+    let v = cx.eval(back, &|n| (n == "x").then_some(0.7)).unwrap();
     assert!(v.abs() < 1e-12, "residual {v}");
     let q = p(&mut cx, "u^2 + 1");
     assert_eq!(cx.degree(q, u), Some(2));
-    assert!(matches!(cx.solve_linear(q, u), Err(ExprError::NotLinear { .. })));
+    assert!(matches!(
+        cx.solve_linear(q, u),
+        Err(ExprError::NotLinear { .. })
+    ));
     let s = p(&mut cx, "sin(u)");
     assert_eq!(cx.degree(s, u), None);
     // degree in a non-symbol node

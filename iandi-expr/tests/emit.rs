@@ -1,0 +1,122 @@
+//! Emission: the code IR, CSE bindings, literal and call forms.
+
+use iandi_expr::emit::{self, IrExpr};
+use iandi_expr::Ctx;
+use proc_macro2::{Ident, Span, TokenStream};
+use quote::quote;
+
+fn sym(name: &str) -> TokenStream {
+    let i = Ident::new(name, Span::call_site());
+    quote!(#i)
+}
+
+fn emit_text(src: &[&str]) -> (String, usize) {
+    let mut cx = Ctx::new();
+    let outs: Vec<_> = src.iter().map(|s| cx.parse(s).unwrap()).collect();
+    let code = emit::emit_block(&cx, &outs, &sym);
+    (code.block().to_string(), code.num_bindings())
+}
+
+#[test]
+fn shared_subexpressions_become_bindings() {
+    let mut cx = Ctx::new();
+    let a = cx.parse("sin(x + y)*z + sin(x + y)^2").unwrap();
+    let b = cx.parse("cos(x + y)").unwrap();
+    let code = emit::emit_block(&cx, &[a, b], &sym);
+    let binds: Vec<String> = code.bindings.iter().map(|t| t.to_string()).collect();
+    assert_eq!(
+        binds,
+        [
+            "let __t0 : f64 = x + y ;",
+            "let __t1 : f64 = __t0 . sin () ;"
+        ]
+    );
+    assert_eq!(code.outputs[0].to_string(), "(__t1 * z) + __t1 . powi (2)");
+    assert_eq!(code.outputs[1].to_string(), "__t0 . cos ()");
+    let p = emit::program(&cx, &[a, b]);
+    assert_eq!(p.assigns.len(), 2);
+    assert_eq!(
+        p.outputs[1],
+        IrExpr::Call(iandi_expr::Func::Cos, vec![IrExpr::Tmp(0)])
+    );
+}
+
+#[test]
+fn literals_are_explicit_f64() {
+    let (t, _) = emit_text(&["3*x + 1/3 - 0.25*y + 2"]);
+    assert_eq!(
+        t,
+        "{ [(3.0_f64 * x) - (0.25_f64 * y) + (7.0_f64 / 3.0_f64)] }"
+    );
+    let (t, _) = emit_text(&["-x", "-2", "1e-9"]);
+    assert_eq!(t, "{ [- x , - 2.0_f64 , 1e-9_f64] }");
+}
+
+#[test]
+fn powers_use_powi_sqrt_powf() {
+    let (t, _) = emit_text(&["x^3", "x^(-2)*y", "sqrt(x)", "x^(1/3)", "x^y", "1/sqrt(x)"]);
+    assert_eq!(
+        t,
+        "{ [x . powi (3) , y / x . powi (2) , x . sqrt () , x . powf ((1.0_f64 / 3.0_f64)) , x . powf (y) , 1.0_f64 / x . sqrt ()] }"
+    );
+}
+
+#[test]
+fn sign_sat_min_max_ite_never_panic_forms() {
+    let (t, n) = emit_text(&["sign(x - y)", "sat(u, lo, hi)", "ite(x <= y, a, b)"]);
+    assert!(!t.contains("clamp"), "{t}");
+    assert!(!t.contains("signum"), "{t}");
+    assert!(t.contains("u . max (lo) . min (hi)"), "{t}");
+    assert!(
+        t.contains(
+            "if __t0 > 0.0_f64 { 1.0_f64 } else if __t0 < 0.0_f64 { - 1.0_f64 } else { __t0 }"
+        ),
+        "{t}"
+    );
+    assert!(t.contains("if x <= y { a } else { b }"), "{t}");
+    assert_eq!(n, 1, "the sign argument is bound once");
+}
+
+#[test]
+fn functions_are_f64_methods() {
+    let (t, _) = emit_text(&["exp(x) + ln(x) + tan(x) + atan(x) + asin(x) + acos(x) + tanh(x) + abs(x) + atan2(y, x) + min(x, y)"]);
+    for m in [
+        "exp ()",
+        "ln ()",
+        "tan ()",
+        "atan ()",
+        "asin ()",
+        "acos ()",
+        "tanh ()",
+        "abs ()",
+        "y . atan2 (x)",
+        "x . min (y)",
+    ] {
+        assert!(t.contains(m), "{m} missing in {t}");
+    }
+}
+
+#[test]
+fn emission_is_deterministic() {
+    let run = || {
+        let mut cx = Ctx::new();
+        let e = cx
+            .parse("sin(a*x + b)^2*cos(a*x + b) + (a*x + b)^3 + exp(a*x)")
+            .unwrap();
+        let x = cx.sym("x");
+        let d = cx.diff(e, x);
+        emit::emit_block(&cx, &[e, d], &sym).block().to_string()
+    };
+    assert_eq!(run(), run());
+}
+
+#[test]
+fn scalar_block_and_emit_expr() {
+    let mut cx = Ctx::new();
+    let e = cx.parse("(x + 1)^2 + sin(x + 1)").unwrap();
+    let t = emit::emit_expr(&cx, e, &sym).to_string();
+    assert_eq!(
+        t,
+        "{ let __t0 : f64 = x + 1.0_f64 ; __t0 . sin () + __t0 . powi (2) }"
+    );
+}

@@ -1,0 +1,396 @@
+//! Property tests on random expressions (bounded depth):
+//! derivatives agree with central differences, simplify/expand keep the value,
+//! text round-trips to the same node, and emitted Rust compiled with rustc
+//! evaluates to the interpreter's value.
+
+use iandi_expr::{emit, Cmp, Ctx, Func, Id, Node};
+use proptest::prelude::*;
+use quote::quote;
+
+#[derive(Clone, Debug)]
+enum E {
+    Var(u8),
+    Int(i64),
+    Rat(i64, i64),
+    Float(f64),
+    Add(Box<E>, Box<E>),
+    Sub(Box<E>, Box<E>),
+    Mul(Box<E>, Box<E>),
+    Div(Box<E>, Box<E>),
+    Powi(Box<E>, i64),
+    Pow(Box<E>, Box<E>),
+    F1(Func, Box<E>),
+    F2(Func, Box<E>, Box<E>),
+    Sat(Box<E>, Box<E>, Box<E>),
+    Ite(Cmp, Box<E>, Box<E>, Box<E>, Box<E>),
+}
+
+const VARS: [&str; 3] = ["x", "y", "z"];
+const F1: [Func; 12] = [
+    Func::Sqrt,
+    Func::Exp,
+    Func::Ln,
+    Func::Sin,
+    Func::Cos,
+    Func::Tan,
+    Func::Atan,
+    Func::Asin,
+    Func::Acos,
+    Func::Tanh,
+    Func::Abs,
+    Func::Sign,
+];
+const F2: [Func; 3] = [Func::Atan2, Func::Min, Func::Max];
+const CMPS: [Cmp; 4] = [Cmp::Lt, Cmp::Le, Cmp::Gt, Cmp::Ge];
+
+fn build(cx: &mut Ctx, e: &E) -> Option<Id> {
+    Some(match e {
+        E::Var(i) => cx.sym(VARS[*i as usize]),
+        E::Int(n) => cx.int(*n),
+        E::Rat(p, q) => cx.rat(*p, *q),
+        E::Float(f) => cx.float(*f),
+        E::Add(a, b) => {
+            let (a, b) = (build(cx, a)?, build(cx, b)?);
+            cx.add(&[a, b])
+        }
+        E::Sub(a, b) => {
+            let (a, b) = (build(cx, a)?, build(cx, b)?);
+            cx.sub(a, b)
+        }
+        E::Mul(a, b) => {
+            let (a, b) = (build(cx, a)?, build(cx, b)?);
+            cx.mul(&[a, b])
+        }
+        E::Div(a, b) => {
+            let (a, b) = (build(cx, a)?, build(cx, b)?);
+            cx.div(a, b).ok()?
+        }
+        E::Powi(a, n) => {
+            let a = build(cx, a)?;
+            if cx.is_zero(a) && *n < 0 {
+                return None;
+            }
+            cx.powi(a, *n)
+        }
+        E::Pow(a, b) => {
+            let (a, b) = (build(cx, a)?, build(cx, b)?);
+            cx.pow(a, b)
+        }
+        E::F1(f, a) => {
+            let a = build(cx, a)?;
+            cx.func(*f, &[a]).ok()?
+        }
+        E::F2(f, a, b) => {
+            let (a, b) = (build(cx, a)?, build(cx, b)?);
+            cx.func(*f, &[a, b]).ok()?
+        }
+        E::Sat(a, b, c) => {
+            let (a, b, c) = (build(cx, a)?, build(cx, b)?, build(cx, c)?);
+            cx.sat(a, b, c)
+        }
+        E::Ite(c, a, b, t, f) => {
+            let (a, b) = (build(cx, a)?, build(cx, b)?);
+            let (t, f) = (build(cx, t)?, build(cx, f)?);
+            cx.ite(*c, a, b, t, f)
+        }
+    })
+}
+
+fn arb_expr() -> impl Strategy<Value = E> {
+    let leaf = prop_oneof![
+        3 => (0u8..3).prop_map(E::Var),
+        1 => (-3i64..=3).prop_map(E::Int),
+        1 => ((-5i64..=5), (1i64..=4)).prop_map(|(p, q)| E::Rat(p, q)),
+        1 => prop_oneof![Just(0.5), Just(-1.25), Just(2.5), Just(1e-3)].prop_map(E::Float),
+    ];
+    leaf.prop_recursive(4, 24, 4, |inner| {
+        let b = || inner.clone().prop_map(Box::new);
+        prop_oneof![
+            3 => (b(), b()).prop_map(|(a, c)| E::Add(a, c)),
+            2 => (b(), b()).prop_map(|(a, c)| E::Sub(a, c)),
+            3 => (b(), b()).prop_map(|(a, c)| E::Mul(a, c)),
+            1 => (b(), b()).prop_map(|(a, c)| E::Div(a, c)),
+            2 => (b(), -2i64..=4).prop_map(|(a, n)| E::Powi(a, n)),
+            1 => (b(), b()).prop_map(|(a, c)| E::Pow(a, c)),
+            4 => ((0usize..F1.len()), b()).prop_map(|(i, a)| E::F1(F1[i], a)),
+            1 => ((0usize..F2.len()), b(), b()).prop_map(|(i, a, c)| E::F2(F2[i], a, c)),
+            1 => (b(), b(), b()).prop_map(|(a, c, d)| E::Sat(a, c, d)),
+            1 => ((0usize..4), b(), b(), b(), b())
+                .prop_map(|(i, a, c, d, e)| E::Ite(CMPS[i], a, c, d, e)),
+        ]
+    })
+}
+
+fn env(p: [f64; 3]) -> impl Fn(&str) -> Option<f64> {
+    move |n: &str| VARS.iter().position(|v| *v == n).map(|i| p[i])
+}
+
+/// Whether `p` is at least a margin away from every kink (abs, sign, min, max,
+/// sat, ite), domain edge (ln, sqrt, asin, acos, fractional and symbolic
+/// powers) and pole (tan, negative powers, atan2 at the origin) of `e`.
+fn smooth_at(cx: &Ctx, e: Id, p: [f64; 3]) -> bool {
+    const M: f64 = 1e-2;
+    let ev = |n: Id| cx.eval(n, &env(p)).unwrap_or(f64::NAN);
+    let mut stack = vec![e];
+    let mut seen = std::collections::HashSet::new();
+    while let Some(n) = stack.pop() {
+        if !seen.insert(n) {
+            continue;
+        }
+        stack.extend(cx.children(n));
+        let ok = match cx.node(n) {
+            Node::Func { func, args } => {
+                let a: Vec<f64> = args.iter().map(|&x| ev(x)).collect();
+                match func {
+                    Func::Abs | Func::Sign => a[0].abs() > M,
+                    Func::Min | Func::Max => (a[0] - a[1]).abs() > M,
+                    Func::Sat => {
+                        (a[0] - a[1]).abs() > M
+                            && (a[0] - a[2]).abs() > M
+                            && (a[1] - a[2]).abs() > M
+                    }
+                    Func::Ite(_) => (a[0] - a[1]).abs() > M,
+                    Func::Ln => a[0] > M,
+                    Func::Asin | Func::Acos => a[0].abs() < 1.0 - M,
+                    Func::Tan => a[0].cos().abs() > 0.1,
+                    Func::Atan2 => a[0].hypot(a[1]) > M,
+                    _ => true,
+                }
+            }
+            Node::Mul { factors, .. } => factors.iter().all(|&(b, r)| {
+                let v = ev(b);
+                (r.is_integer() || v > M) && (!r.is_negative() || v.abs() > 0.1)
+            }),
+            Node::Pow { base, .. } => ev(*base) > M,
+            _ => true,
+        };
+        if !ok {
+            return false;
+        }
+    }
+    true
+}
+
+fn point() -> impl Strategy<Value = [f64; 3]> {
+    [-2.0f64..2.0, -2.0f64..2.0, -2.0f64..2.0]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 400, .. ProptestConfig::default() })]
+
+    /// Central differences with h = 1e-6: truncation error h^2 |f'''| / 6 and
+    /// rounding error ~ eps |f| / h ~ 2e-10 |f|. Away from kinks and poles (margin
+    /// 1e-2, values bounded by 1e4) both are far below 1e-5 (1 + |f'| + |f|).
+    #[test]
+    fn derivatives_match_central_differences(e in arb_expr(), p in point()) {
+        let mut cx = Ctx::new();
+        let Some(f) = build(&mut cx, &e) else { return Ok(()) };
+        let f0 = cx.eval(f, &env(p)).unwrap();
+        prop_assume!(f0.is_finite() && f0.abs() < 1e4);
+        prop_assume!(smooth_at(&cx, f, p));
+        for (i, v) in VARS.iter().enumerate() {
+            let x = cx.sym(v);
+            let d = cx.diff(f, x);
+            let dv = cx.eval(d, &env(p)).unwrap();
+            let h = 1e-6;
+            let (mut pp, mut pm) = (p, p);
+            pp[i] += h;
+            pm[i] -= h;
+            let fd = (cx.eval(f, &env(pp)).unwrap() - cx.eval(f, &env(pm)).unwrap()) / (2.0 * h);
+            if !dv.is_finite() || dv.abs() > 1e4 {
+                continue;
+            }
+            prop_assert!(
+                (dv - fd).abs() <= 1e-5 * (1.0 + dv.abs() + f0.abs()),
+                "d/d{} of {} = {} at {:?}: symbolic {}, numeric {}",
+                v, cx.to_text(f), cx.to_text(d), p, dv, fd
+            );
+        }
+    }
+
+    /// Rewrites are identities: simplify, expand, trig_simplify and
+    /// factor_terms keep the value (relative 1e-8; expansion reorders sums).
+    #[test]
+    fn rewrites_keep_the_value(e in arb_expr(), p in point()) {
+        let mut cx = Ctx::new();
+        let Some(f) = build(&mut cx, &e) else { return Ok(()) };
+        let v = cx.eval(f, &env(p)).unwrap();
+        prop_assume!(v.is_finite() && v.abs() < 1e6);
+        let s = cx.simplify(f);
+        let x = cx.expand(f);
+        let t = cx.trig_simplify(f);
+        let ft = cx.factor_terms(f);
+        for (name, g) in [("simplify", s), ("expand", x), ("trig_simplify", t), ("factor_terms", ft)] {
+            let w = cx.eval(g, &env(p)).unwrap();
+            prop_assert!(
+                (w - v).abs() <= 1e-8 * (1.0 + v.abs()),
+                "{} changed {} into {}: {} vs {} at {:?}",
+                name, cx.to_text(f), cx.to_text(g), v, w, p
+            );
+        }
+    }
+
+    #[test]
+    fn text_round_trips_to_the_same_node(e in arb_expr()) {
+        let mut cx = Ctx::new();
+        let Some(f) = build(&mut cx, &e) else { return Ok(()) };
+        let x = cx.sym("x");
+        let d = cx.diff(f, x);
+        for g in [f, d] {
+            let t = cx.to_text(g);
+            let back = cx.parse(&t);
+            prop_assert_eq!(back.clone(), Ok(g), "text {} parsed to {:?}", t, back.map(|b| cx.to_text(b)));
+            let _ = cx.to_latex(g);
+        }
+    }
+}
+
+/// A fixed-seed generator for the compile test (deterministic, no proptest).
+struct Lcg(u64);
+impl Lcg {
+    fn next(&mut self) -> u64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        self.0 >> 33
+    }
+    fn below(&mut self, n: u64) -> u64 {
+        self.next() % n
+    }
+    fn expr(&mut self, depth: u32) -> E {
+        if depth == 0 || self.below(4) == 0 {
+            return match self.below(6) {
+                0 => E::Int(self.below(7) as i64 - 3),
+                1 => E::Rat(self.below(9) as i64 - 4, 1 + self.below(3) as i64),
+                2 => E::Float([0.5, -1.25, 2.5][self.below(3) as usize]),
+                _ => E::Var(self.below(3) as u8),
+            };
+        }
+        let k = self.below(10);
+        let i1 = self.below(F1.len() as u64) as usize;
+        let i2 = self.below(F2.len() as u64) as usize;
+        let ic = self.below(4) as usize;
+        let n = self.below(6) as i64 - 2;
+        let mut b = || Box::new(self.expr(depth - 1));
+        match k {
+            0 => E::Add(b(), b()),
+            1 => E::Sub(b(), b()),
+            2 => E::Mul(b(), b()),
+            3 => E::Div(b(), b()),
+            4 => E::Powi(b(), n),
+            5 | 6 => E::F1(F1[i1], b()),
+            7 => E::F2(F2[i2], b(), b()),
+            8 => E::Sat(b(), b(), b()),
+            _ => E::Ite(CMPS[ic], b(), b(), b(), b()),
+        }
+    }
+}
+
+fn close(a: f64, b: f64) -> bool {
+    (a.is_nan() && b.is_nan()) || a == b || (a - b).abs() <= 1e-9 * (1.0 + a.abs().max(b.abs()))
+}
+
+#[test]
+fn emitted_rust_compiles_and_matches_the_interpreter() {
+    let mut cx = Ctx::new();
+    let mut rng = Lcg(0x1a2b_3c4d);
+    let mut exprs: Vec<Id> = Vec::new();
+    while exprs.len() < 50 {
+        let e = rng.expr(4);
+        if let Some(id) = build(&mut cx, &e) {
+            exprs.push(id);
+        }
+    }
+    // the paper's expressions and a few derivatives (with their piecewise parts)
+    for s in [
+        "z*x^3/3",
+        "z*abs(x)*y^2/2",
+        "z*abs(y)*y^2/3",
+        "sat(x/y, 0.1, 1)",
+    ] {
+        exprs.push(cx.parse(s).unwrap());
+    }
+    let x = cx.sym("x");
+    for i in 0..10 {
+        let d = cx.diff(exprs[i], x);
+        exprs.push(d);
+    }
+    let points: Vec<[f64; 3]> = vec![
+        [0.3, -0.7, 1.1],
+        [-1.5, 0.25, 0.0],
+        [2.0, 2.0, -0.5],
+        [0.0, 0.0, 0.0],
+        [-0.1, 1.7, -1.9],
+    ];
+    let sym = |n: &str| {
+        let i = proc_macro2::Ident::new(n, proc_macro2::Span::call_site());
+        quote!(#i)
+    };
+    let mut src = String::from("#![allow(warnings)]\n");
+    for (i, &e) in exprs.iter().enumerate() {
+        let body = emit::emit_expr(&cx, e, &sym);
+        let name = proc_macro2::Ident::new(&format!("f{i}"), proc_macro2::Span::call_site());
+        src.push_str(&quote!(fn #name(x: f64, y: f64, z: f64) -> f64 #body).to_string());
+        src.push('\n');
+    }
+    src.push_str("fn main() {\n let pts: [[f64; 3]; 5] = [");
+    for p in &points {
+        src.push_str(&format!("[{:?}, {:?}, {:?}],", p[0], p[1], p[2]));
+    }
+    src.push_str("];\n for p in pts.iter() {\n");
+    for i in 0..exprs.len() {
+        src.push_str(&format!(
+            "  println!(\"{{:016x}}\", f{i}(p[0], p[1], p[2]).to_bits());\n"
+        ));
+    }
+    src.push_str(" }\n}\n");
+
+    let dir = std::env::temp_dir().join(format!("iandi_expr_emit_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("gen.rs");
+    std::fs::write(&file, &src).unwrap();
+    let rustc = std::env::var("RUSTC").unwrap_or_else(|_| "rustc".into());
+    let exe = dir.join("gen_bin");
+    let out = std::process::Command::new(&rustc)
+        .args(["-O", "--edition", "2021", "-o"])
+        .arg(&exe)
+        .arg(&file)
+        .output()
+        .expect("rustc runs");
+    assert!(
+        out.status.success(),
+        "generated code does not compile:\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let run = std::process::Command::new(&exe)
+        .output()
+        .expect("binary runs");
+    assert!(run.status.success());
+    let text = String::from_utf8(run.stdout).unwrap();
+    let vals: Vec<f64> = text
+        .lines()
+        .map(|l| f64::from_bits(u64::from_str_radix(l, 16).unwrap()))
+        .collect();
+    assert_eq!(vals.len(), points.len() * exprs.len());
+    let mut finite = 0;
+    for (k, p) in points.iter().enumerate() {
+        for (i, &e) in exprs.iter().enumerate() {
+            let want = cx.eval(e, &env(*p)).unwrap();
+            let got = vals[k * exprs.len() + i];
+            if want.is_finite() {
+                finite += 1;
+            }
+            assert!(
+                close(want, got),
+                "f{i} = {} at {p:?}: interpreter {want}, compiled {got}",
+                cx.to_text(e)
+            );
+        }
+    }
+    assert!(
+        finite > points.len() * exprs.len() / 2,
+        "mostly finite samples"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
