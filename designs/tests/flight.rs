@@ -1,9 +1,410 @@
-//! Flight control (paper section 6, issue #7): plant, laws, closed loop, claims.
+//! Flight control (paper section 6, issue #7): the plant, the laws of the
+//! design model, and the closed loop's claims on single sectors of the plan.
 
-use iandi_designs::flight::{self, aerosonde, plan::FlightPlan, sim};
+use iandi_designs::flight::aerosonde::{self, ix, Aerosonde, Plant, N_PLANT};
+use iandi_designs::flight::closed_loop::FlightLoop;
+use iandi_designs::flight::laws::{self, AirspeedVariant, AttitudeIn};
+use iandi_designs::flight::plan::{FlightPlan, Segment};
+use iandi_designs::flight::{self, sim};
 use iandi_designs::registry::{Example, RunOptions};
+use iandi_runtime::{solve, Rk4};
 
-/// Full reproduction (figures + claims): `cargo test -p iandi-designs --test flight -- --ignored`.
+/// Deterministic uniform numbers in [-a, a].
+struct Rng(u64);
+impl Rng {
+    fn f(&mut self, a: f64) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((self.0 >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0) * a
+    }
+}
+
+struct OpenLoop {
+    plant: Plant,
+    cmd: aerosonde::Command,
+}
+impl iandi_runtime::OdeSystem for OpenLoop {
+    type State = [f64; N_PLANT];
+    fn rhs(&self, _t: f64, x: &[f64; N_PLANT], dx: &mut [f64; N_PLANT]) {
+        self.plant.rhs(x, &self.cmd, dx);
+    }
+}
+
+#[test]
+fn trim_at_26_mps_exists_and_holds_for_10_s_open_loop() {
+    let a = Aerosonde::default();
+    let trim = aerosonde::trim_level(&a, 26.0).expect("trim");
+    assert!(trim.residual < 1e-10, "{trim:?}");
+    // Physically sensible: small positive α, trailing-edge-up elevator, thrust
+    // between drag estimates of the polar.
+    assert!(trim.alpha > 0.0 && trim.alpha < 0.1, "{trim:?}");
+    assert!(trim.thrust > 5.0 && trim.thrust < 30.0, "{trim:?}");
+    let x0 = aerosonde::trim_state(&trim, 0.0, 0.0, 30.0, 0.0);
+    let sys = OpenLoop {
+        plant: Plant::default(),
+        cmd: [0.0, trim.elevator, 0.0, trim.thrust],
+    };
+    let sol = solve(&sys, 0.0, x0, 10.0, &Rk4::new(0.01), |_, _| {}).expect("open loop");
+    let x = sol.x;
+    let va = (x[ix::U].powi(2) + x[ix::V].powi(2) + x[ix::W].powi(2)).sqrt();
+    assert!((va - 26.0).abs() < 1e-6, "airspeed drifted to {va}");
+    assert!(
+        (-x[ix::PD] - 30.0).abs() < 1e-6,
+        "altitude drifted to {}",
+        -x[ix::PD]
+    );
+    assert!((x[ix::THETA] - trim.alpha).abs() < 1e-8);
+    assert!((x[ix::PN] - 260.0).abs() < 1e-6, "flew {} m", x[ix::PN]);
+    // A perturbed start is not trimmed: the trim is a genuine equilibrium, not a
+    // frozen integrator.
+    let mut xp = x0;
+    xp[ix::Q] = 0.05;
+    let sol = solve(&sys, 0.0, xp, 2.0, &Rk4::new(0.01), |_, _| {}).expect("perturbed");
+    assert!((sol.x[ix::THETA] - trim.alpha).abs() > 1e-3);
+}
+
+#[test]
+fn stall_blend_and_drag_polar_match_the_book_formulas() {
+    let a = Aerosonde::default();
+    // σ → 0 in the linear range, → 1 far beyond α0.
+    assert!(a.sigma(0.05) < 1e-9 && a.sigma(0.8) > 1.0 - 1e-6);
+    assert!((a.c_lift(0.05) - (0.23 + 5.61 * 0.05)).abs() < 1e-8);
+    let flat = 2.0 * 0.8f64.sin().powi(2) * 0.8f64.cos();
+    assert!((a.c_lift(0.8) - flat).abs() < 1e-6);
+    let ar = a.b * a.b / a.s;
+    let cl = 0.23 + 5.61 * 0.1;
+    let cd = 0.043 + cl * cl / (core::f64::consts::PI * 0.9 * ar);
+    assert!((a.c_drag(0.1) - cd).abs() < 1e-12);
+}
+
+fn attitude_gains() -> laws::AttitudeGains {
+    FlightLoop::new(FlightPlan::paper(), AirspeedVariant::Cubic).att
+}
+
+/// The I&I identity behind (45)–(46): with the update law ϑ̂̇ and ḣ of the design
+/// model with the *true* ϑ, z = ϑ̂ − ϑ + β(h) evolves as ż = ϑ̂̇ + ∂β/∂h·ḣ, which
+/// must equal −γ_iρ_iρ_iᵀz_i (β by central differences, independent of the law).
+#[test]
+fn attitude_zdot_is_minus_gamma_rho_rho_t_z_at_random_points() {
+    let g = attitude_gains();
+    let a = Aerosonde::default();
+    let mut rng = Rng(7);
+    for _ in 0..200 {
+        let euler = [rng.f(1.0), rng.f(0.6), rng.f(3.0)];
+        let omega = [rng.f(1.0), rng.f(1.0), rng.f(1.0)];
+        let mut th_hat = [0.0; 6];
+        let mut theta = [0.0; 6];
+        for i in 0..6 {
+            th_hat[i] = rng.f(5.0);
+            theta[i] = rng.f(5.0);
+        }
+        let b = a.control_matrix(20.0 + rng.f(5.0).abs() * 4.0);
+        let input = AttitudeIn {
+            euler,
+            omega,
+            theta_hat: &th_hat,
+            euler_d: [rng.f(1.0), rng.f(0.5), rng.f(3.0)],
+            euler_d_dot: [rng.f(1.0), rng.f(1.0), rng.f(1.0)],
+            euler_d_ddot: [rng.f(1.0), rng.f(1.0), rng.f(1.0)],
+            b,
+        };
+        let out = laws::attitude(&g, &input).expect("B invertible");
+        // Design model ḣ = h×ω + [ϑ_iᵀρ_i] + Bδ with the true ϑ.
+        let h = aerosonde::matvec(&g.inertia, &omega);
+        let hxw = aerosonde::cross(&h, &omega);
+        let bd = aerosonde::matvec(&b, &out.delta);
+        let beta = |hi: f64, i: usize| [g.gamma[i] * hi, g.gamma[i] * hi * hi / 2.0];
+        let mut z = [0.0; 6];
+        for i in 0..3 {
+            let bi = beta(h[i], i);
+            for j in 0..2 {
+                z[2 * i + j] = th_hat[2 * i + j] - theta[2 * i + j] + bi[j];
+            }
+        }
+        let formula = laws::attitude_zdot(&g, omega, &z);
+        for i in 0..3 {
+            let hdot = hxw[i] + theta[2 * i] + theta[2 * i + 1] * h[i] + bd[i];
+            for j in 0..2 {
+                let eps = 1e-6;
+                let dbeta = (beta(h[i] + eps, i)[j] - beta(h[i] - eps, i)[j]) / (2.0 * eps);
+                let zdot = out.theta_hat_dot[2 * i + j] + dbeta * hdot;
+                let f = formula[2 * i + j];
+                assert!(
+                    (zdot - f).abs() < 1e-6 * (1.0 + f.abs()),
+                    "axis {i}/{j}: identity {zdot} vs -gamma rho rho^T z {f}"
+                );
+            }
+        }
+    }
+}
+
+/// On the manifold (z = 0) the attitude law gives I ω̇ = I ω̇_d − RᵀK1φ̃ − K2ω̃,
+/// hence Ḣ = −ω̃ᵀK2ω̃ for H = ½φ̃ᵀK1φ̃ + ½ω̃ᵀIω̃ (by central differences of H
+/// along the design model and the reference, independent of the law's algebra).
+#[test]
+fn attitude_law_makes_the_hamiltonian_decrease_on_the_manifold() {
+    let g = attitude_gains();
+    let a = Aerosonde::default();
+    let mut rng = Rng(11);
+    for _ in 0..100 {
+        let euler = [rng.f(1.2), rng.f(0.6), rng.f(3.0)];
+        let omega = [rng.f(1.0), rng.f(1.0), rng.f(1.0)];
+        let mut theta = [0.0; 6];
+        for t in theta.iter_mut() {
+            *t = rng.f(5.0);
+        }
+        let h = aerosonde::matvec(&g.inertia, &omega);
+        // z = 0: ϑ̂ = ϑ − β(h).
+        let mut th_hat = [0.0; 6];
+        for i in 0..3 {
+            th_hat[2 * i] = theta[2 * i] - g.gamma[i] * h[i];
+            th_hat[2 * i + 1] = theta[2 * i + 1] - g.gamma[i] * h[i] * h[i] / 2.0;
+        }
+        let ed = [rng.f(1.0), rng.f(0.5), rng.f(3.0)];
+        let edd = [rng.f(1.0), rng.f(1.0), rng.f(1.0)];
+        let eddd = [rng.f(1.0), rng.f(1.0), rng.f(1.0)];
+        let b = a.control_matrix(30.0);
+        let out = laws::attitude(
+            &g,
+            &AttitudeIn {
+                euler,
+                omega,
+                theta_hat: &th_hat,
+                euler_d: ed,
+                euler_d_dot: edd,
+                euler_d_ddot: eddd,
+                b,
+            },
+        )
+        .expect("B invertible");
+        // ω̇ of the design model with the true ϑ.
+        let hxw = aerosonde::cross(&h, &omega);
+        let bd = aerosonde::matvec(&b, &out.delta);
+        let mut hdot = [0.0; 3];
+        for i in 0..3 {
+            hdot[i] = hxw[i] + theta[2 * i] + theta[2 * i + 1] * h[i] + bd[i];
+        }
+        let wdot = aerosonde::matvec(&g.inertia_inv, &hdot);
+        let eul_dot = aerosonde::matvec(&laws::euler_r(euler[0], euler[1]), &omega);
+        let ham = |s: f64| {
+            let e: Vec<f64> = (0..3)
+                .map(|k| euler[k] + s * eul_dot[k] - (ed[k] + s * edd[k] + 0.5 * s * s * eddd[k]))
+                .collect();
+            let w: Vec<f64> = (0..3).map(|k| omega[k] + s * wdot[k]).collect();
+            let e1 = euler[0] + s * eul_dot[0];
+            let e2 = euler[1] + s * eul_dot[1];
+            let rinv = laws::euler_r_inv(e1, e2);
+            let edd_s = [
+                edd[0] + s * eddd[0],
+                edd[1] + s * eddd[1],
+                edd[2] + s * eddd[2],
+            ];
+            let wd = aerosonde::matvec(&rinv, &edd_s);
+            let wt = [w[0] - wd[0], w[1] - wd[1], w[2] - wd[2]];
+            let iwt = aerosonde::matvec(&g.inertia, &wt);
+            let mut v = 0.0;
+            for k in 0..3 {
+                v += 0.5 * g.k1[k] * e[k] * e[k] + 0.5 * wt[k] * iwt[k];
+            }
+            (v, wt)
+        };
+        let eps = 1e-5;
+        let hd = (ham(eps).0 - ham(-eps).0) / (2.0 * eps);
+        let wt = ham(0.0).1;
+        let target: f64 = -(0..3).map(|k| g.k2[k] * wt[k] * wt[k]).sum::<f64>();
+        assert!(
+            (hd - target).abs() < 1e-5 * (1.0 + target.abs()),
+            "dH/dt {hd} vs -w~^T K2 w~ {target}"
+        );
+    }
+}
+
+/// (50) for both airspeed designs: z̃̇ = −(1/m)∂β̃/∂ν z̃ and Ė = −κE − νᵀz̃.
+#[test]
+fn airspeed_off_manifold_and_energy_dynamics_match_50() {
+    let lp = FlightLoop::new(FlightPlan::paper(), AirspeedVariant::Cubic);
+    let lin = FlightLoop::new(FlightPlan::paper(), AirspeedVariant::Linear);
+    let mut rng = Rng(5);
+    for g in [lp.air, lin.air] {
+        for _ in 0..200 {
+            let nu = [25.0 + rng.f(15.0), rng.f(5.0), rng.f(5.0)];
+            let om = [rng.f(1.0), rng.f(1.0), rng.f(1.0)];
+            let (ph, th) = (rng.f(3.0), rng.f(0.6));
+            let f_true = [rng.f(40.0), rng.f(40.0), rng.f(100.0)];
+            let f_hat = [rng.f(40.0), rng.f(40.0), rng.f(100.0)];
+            let (vd, vdd) = (30.0 + rng.f(10.0), rng.f(2.0));
+            let out = laws::airspeed(&g, nu, om, ph, th, &f_hat, vd, vdd);
+            let (beta, _) = laws::airspeed_beta(&g, nu);
+            let m = g.mass;
+            let eps_g = laws::gravity_dir(ph, th);
+            let sn = aerosonde::cross(&nu, &om);
+            let nudot: Vec<f64> = (0..3)
+                .map(|i| {
+                    let t = if i == 0 { out.thrust } else { 0.0 };
+                    sn[i] + aerosonde::GRAVITY * eps_g[i] + (f_true[i] + t) / m
+                })
+                .collect();
+            let z: Vec<f64> = (0..3).map(|i| f_hat[i] - f_true[i] + beta[i]).collect();
+            let zf = laws::airspeed_zdot(&g, nu, &[z[0], z[1], z[2]]);
+            for i in 0..3 {
+                let h = 1e-5;
+                let mut np = nu;
+                let mut nm = nu;
+                np[i] += h;
+                nm[i] -= h;
+                let db = (laws::airspeed_beta(&g, np).0[i] - laws::airspeed_beta(&g, nm).0[i])
+                    / (2.0 * h);
+                let zdot = out.f_hat_dot[i] + db * nudot[i];
+                assert!(
+                    (zdot - zf[i]).abs() < 1e-5 * (1.0 + zf[i].abs()),
+                    "{g:?}: {zdot} vs {}",
+                    zf[i]
+                );
+            }
+            let v2: f64 = nu.iter().map(|v| v * v).sum();
+            let e = 0.5 * m * (v2 - vd * vd);
+            let edot: f64 = m * (0..3).map(|i| nu[i] * nudot[i]).sum::<f64>() - m * vd * vdd;
+            let kappa = match g.variant {
+                AirspeedVariant::Cubic => g.k,
+                AirspeedVariant::Linear => g.k * v2,
+            };
+            let nz: f64 = (0..3).map(|i| nu[i] * z[i]).sum();
+            let target = -kappa * e - nz;
+            assert!(
+                (edot - target).abs() < 1e-6 * (1.0 + target.abs()),
+                "E dot {edot} vs {target}"
+            );
+        }
+    }
+}
+
+#[test]
+fn flight_plan_is_continuous_and_tangent() {
+    let plan = FlightPlan::paper();
+    let course = |s: &Segment, f: f64| {
+        let h = 1e-6;
+        let a = s.point_at((f - h).max(0.0));
+        let b = s.point_at((f + h).min(1.0));
+        (b[1] - a[1]).atan2(b[0] - a[0])
+    };
+    for w in plan.sectors.windows(2) {
+        let (a, b) = (&w[0].segment, &w[1].segment);
+        let (pa, pb) = (a.point_at(1.0), b.point_at(0.0));
+        assert!(
+            (pa[0] - pb[0]).hypot(pa[1] - pb[1]) < 1e-9,
+            "{} -> {}",
+            w[0].name,
+            w[1].name
+        );
+        let dc = iandi_designs::flight::plan::wrap(course(a, 1.0) - course(b, 0.0));
+        assert!(
+            dc.abs() < 1e-4,
+            "course jumps {dc} at {} -> {}",
+            w[0].name,
+            w[1].name
+        );
+    }
+    // The inverted turn at ≈137° and the 60° turns of section 6.4 follow from the
+    // coordinated-turn formula at 42 m/s.
+    let phi = |r: f64| (42.0f64 * 42.0 / (9.81 * r)).atan().to_degrees();
+    assert!((phi(200.0) - 42.0).abs() < 1.0 && (180.0 - phi(200.0) - 137.0).abs() < 2.0);
+    assert!((phi(110.0) - 59.0).abs() < 1.5);
+}
+
+fn run(name: &str) -> iandi_runtime::Recording {
+    flight::Flight
+        .simulate(name, &RunOptions::default())
+        .expect("simulates")
+}
+
+/// Claims on single sectors (transient 8 s, as in `reproduce`): airspeed and
+/// attitude errors small after it, altitude error → 0, path error decaying.
+#[test]
+fn single_sector_claims_turn_and_climb() {
+    for name in ["climb", "turn", "figure-eight"] {
+        let rec = run(name);
+        let stats = flight::sector_stats(&rec, flight::TRANSIENT);
+        let first = &stats[0];
+        assert!(first.airspeed < 1.0, "{name}: {first:?}");
+        assert!(first.attitude.to_degrees() < 1.0, "{name}: {first:?}");
+        assert!(first.altitude_final < 1.0, "{name}: {first:?}");
+        assert!(
+            first.path_final < 0.5 * first.path_max.max(1.0),
+            "{name}: {first:?}"
+        );
+    }
+}
+
+#[test]
+fn climb_is_at_12_mps_and_reaches_60_m() {
+    let rec = run("climb");
+    let t = rec.channel("t").unwrap();
+    let h = rec.channel("h").unwrap();
+    let dt = t[1] - t[0];
+    let max_rate = h
+        .windows(2)
+        .map(|w| (w[1] - w[0]) / dt)
+        .fold(0.0f64, f64::max);
+    assert!(max_rate > 11.0 && max_rate < 12.5, "climb rate {max_rate}");
+    assert!(
+        (h[h.len() - 1] - 60.0).abs() < 0.5,
+        "final altitude {}",
+        h[h.len() - 1]
+    );
+}
+
+/// The inverted sectors: the roll to 180° and the inverted turn are flown with
+/// small attitude errors; the path error of the inverted turn stays bounded.
+#[test]
+fn inverted_turn_is_flown_with_bounded_errors() {
+    let rec = run("inverted-turn");
+    let stats = flight::sector_stats(&rec, flight::TRANSIENT);
+    let phi = rec.channel("phi").unwrap();
+    let maxphi = phi.iter().fold(0.0f64, |a, v| a.max(*v)).to_degrees();
+    assert!(maxphi > 170.0, "never inverted: max roll {maxphi}");
+    let turn = stats
+        .iter()
+        .find(|s| s.index == 1)
+        .expect("inverted turn flown");
+    assert!(turn.attitude.to_degrees() < 2.0, "{turn:?}");
+    assert!(turn.path_max < 20.0, "{turn:?}");
+    assert!(turn.altitude_final < 1.0, "{turn:?}");
+}
+
+#[test]
+fn estimates_start_at_zero_and_stay_bounded() {
+    let lp = FlightLoop::new(
+        FlightPlan::paper_sectors(0..3).unwrap(),
+        AirspeedVariant::Linear,
+    );
+    let x0 = lp.initial_state().unwrap();
+    let s = lp.signals(&x0);
+    assert!(
+        s.force_est.iter().all(|v| v.abs() < 1e-9),
+        "{:?}",
+        s.force_est
+    );
+    assert!(
+        s.moment_est.iter().all(|v| v.abs() < 1e-9),
+        "{:?}",
+        s.moment_est
+    );
+    let run = sim::fly(lp, 60.0, 1e-6, 0.05).expect("flies");
+    for n in [
+        "f_est_x", "f_est_y", "f_est_z", "m_est_l", "m_est_m", "m_est_n",
+    ] {
+        let c = run.recording.channel(n).unwrap();
+        assert!(
+            c.iter().all(|v| v.is_finite() && v.abs() < 500.0),
+            "{n} unbounded"
+        );
+    }
+}
+
+/// Full reproduction (figures + claims), not part of the fast suite:
+/// `cargo test -p iandi-designs --release --test flight -- --ignored --nocapture`.
 #[test]
 #[ignore]
 fn reproduce_full_plan() {
@@ -12,14 +413,14 @@ fn reproduce_full_plan() {
     let rep = flight::Flight.reproduce(&out).expect("reproduce");
     println!("reproduce wall time: {:.2} s", t0.elapsed().as_secs_f64());
     for c in &rep.claims {
-        println!("{} | {} | {}", if c.pass { "PASS" } else { "FAIL" }, c.claim, c.measured);
+        println!(
+            "{} | {} | {}",
+            if c.pass { "PASS" } else { "FAIL" },
+            c.claim,
+            c.measured
+        );
     }
     for f in &rep.figures {
         println!("{}", f.path.display());
     }
-}
-
-#[test]
-fn trim_exists_and_holds_open_loop() {
-    let _ = (aerosonde::Aerosonde::default(), FlightPlan::paper(), sim::CHANNELS, RunOptions::default());
 }

@@ -214,7 +214,11 @@ pub struct AirData {
 pub fn air_data(u: f64, v: f64, w: f64) -> AirData {
     let va = (u * u + v * v + w * w).sqrt();
     let alpha = w.atan2(u);
-    let beta = if va > 1e-9 { (v / va).clamp(-1.0, 1.0).asin() } else { 0.0 };
+    let beta = if va > 1e-9 {
+        (v / va).clamp(-1.0, 1.0).asin()
+    } else {
+        0.0
+    };
     AirData { va, alpha, beta }
 }
 
@@ -333,7 +337,11 @@ impl Aerosonde {
     pub fn control_matrix(&self, va: f64) -> [[f64; 3]; 3] {
         let qs = 0.5 * self.rho * va * va * self.s;
         [
-            [qs * self.b * self.c_ell_da, 0.0, qs * self.b * self.c_ell_dr],
+            [
+                qs * self.b * self.c_ell_da,
+                0.0,
+                qs * self.b * self.c_ell_dr,
+            ],
             [0.0, qs * self.c * self.c_m_de, 0.0],
             [qs * self.b * self.c_n_da, 0.0, qs * self.b * self.c_n_dr],
         ]

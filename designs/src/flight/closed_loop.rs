@@ -14,7 +14,7 @@
 
 use super::aerosonde::{air_data, ix, Command, Plant, N_PLANT};
 use super::guidance_laws::{guidance, CommandFilter, GuidanceGains, GuidanceIn, GuidanceOut};
-use super::laws::{attitude, airspeed, AirspeedGains, AirspeedVariant, AttitudeGains, AttitudeIn};
+use super::laws::{airspeed, attitude, AirspeedGains, AirspeedVariant, AttitudeGains, AttitudeIn};
 use super::plan::{wrap, FlightPlan, Progress, Sector};
 use core::f64::consts::PI;
 
@@ -100,13 +100,18 @@ pub struct FlightLoop {
     pub generated: Option<GeneratedLaws>,
 }
 
+/// Generated attitude law: `(y = [φ,θ,ψ,h1,h2,h3], ϑ̂, r = [φd;φ̇d;φ̈d; q̄S]) -> (δ, ϑ̂̇, moment_est)`.
+pub type AttitudeFn = fn(&[f64; 6], &[f64; 6], &[f64; 10]) -> ([f64; 3], [f64; 6], [f64; 3]);
+/// Generated airspeed law: `(ν, F̂, r = [p,q,r,φ,θ,Vd,V̇d]) -> (T, F̂̇, F_est)`.
+pub type AirspeedFn = fn(&[f64; 3], &[f64; 3], &[f64; 7]) -> (f64, [f64; 3], [f64; 3]);
+
 /// Function pointers to the generated laws (keeps this file free of macro code).
 #[derive(Clone, Copy, Debug)]
 pub struct GeneratedLaws {
-    /// `(y = [φ,θ,ψ,h1,h2,h3], ϑ̂, r = [φd;φ̇d;φ̈d; V]) -> (δ, ϑ̂̇, moment_est)`.
-    pub attitude: fn(&[f64; 6], &[f64; 6], &[f64; 10]) -> ([f64; 3], [f64; 6], [f64; 3]),
-    /// `(ν, F̂, r = [p,q,r,φ,θ,Vd,V̇d]) -> (T, F̂̇, F_est)`.
-    pub airspeed: fn(&[f64; 3], &[f64; 3], &[f64; 7]) -> (f64, [f64; 3], [f64; 3]),
+    /// Attitude.
+    pub attitude: AttitudeFn,
+    /// Airspeed.
+    pub airspeed: AirspeedFn,
 }
 
 impl FlightLoop {
@@ -121,7 +126,11 @@ impl FlightLoop {
             inertia: a.inertia(),
             inertia_inv: a.inertia_inv(),
             k1: [j[0] * wa * wa, j[1] * wa * wa, j[2] * wa * wa],
-            k2: [2.0 * za * wa * j[0], 2.0 * za * wa * j[1], 2.0 * za * wa * j[2]],
+            k2: [
+                2.0 * za * wa * j[0],
+                2.0 * za * wa * j[1],
+                2.0 * za * wa * j[2],
+            ],
             gamma: [100.0, 100.0, 100.0],
         };
         let air = match variant {
@@ -159,7 +168,10 @@ impl FlightLoop {
 
     /// The active sector (the last one once the plan is complete).
     pub fn sector(&self) -> &Sector {
-        let i = self.progress.index.min(self.plan.sectors.len().saturating_sub(1));
+        let i = self
+            .progress
+            .index
+            .min(self.plan.sectors.len().saturating_sub(1));
         &self.plan.sectors[i]
     }
 
@@ -246,8 +258,7 @@ impl FlightLoop {
                 let h = super::aerosonde::matvec(&self.att.inertia, &omega);
                 let y = [euler[0], euler[1], euler[2], h[0], h[1], h[2]];
                 let r = [
-                    ed[0], ed[1], ed[2], edd[0], edd[1], edd[2], eddd[0], eddd[1], eddd[2],
-                    ad.va,
+                    ed[0], ed[1], ed[2], edd[0], edd[1], edd[2], eddd[0], eddd[1], eddd[2], ad.va,
                 ];
                 (gen.attitude)(&y, &theta_hat, &r)
             }
@@ -269,7 +280,9 @@ impl FlightLoop {
         };
         let (thrust, fhd, f_est) = match (self.laws, self.generated) {
             (LawSource::Generated, Some(gen)) => {
-                let r = [omega[0], omega[1], omega[2], euler[0], euler[1], vdo[0], vdo[1]];
+                let r = [
+                    omega[0], omega[1], omega[2], euler[0], euler[1], vdo[0], vdo[1],
+                ];
                 (gen.airspeed)(&nu, &f_hat, &r)
             }
             _ => {

@@ -80,7 +80,13 @@ pub struct GuidanceOut {
 }
 
 /// Path following (51)–(58).
-pub fn guidance(g: &GuidanceGains, seg: &Segment, roll: Roll, hd: f64, m: &GuidanceIn) -> GuidanceOut {
+pub fn guidance(
+    g: &GuidanceGains,
+    seg: &Segment,
+    roll: Roll,
+    hd: f64,
+    m: &GuidanceIn,
+) -> GuidanceOut {
     let [u, v, w] = m.nu;
     let (sp, cp) = m.phi.sin_cos();
     let a1 = v * sp + w * cp;

@@ -47,11 +47,7 @@ pub fn euler_r(phi: f64, theta: f64) -> [[f64; 3]; 3] {
 pub fn euler_r_inv(phi: f64, theta: f64) -> [[f64; 3]; 3] {
     let (sp, cp) = phi.sin_cos();
     let (st, ct) = theta.sin_cos();
-    [
-        [1.0, 0.0, -st],
-        [0.0, cp, sp * ct],
-        [0.0, -sp, cp * ct],
-    ]
+    [[1.0, 0.0, -st], [0.0, cp, sp * ct], [0.0, -sp, cp * ct]]
 }
 
 /// d/dt R(φ)⁻¹ given φ̇, θ̇.
@@ -135,7 +131,10 @@ pub fn attitude(g: &AttitudeGains, a: &AttitudeIn<'_>) -> Option<AttitudeOut> {
         let wt = a.omega[i] - wd[i];
         iwdot_des[i] = iwd_dot[i] - rtk1e[i] - g.k2[i] * wt;
         let beta = [g.gamma[i] * h[i], g.gamma[i] * h[i] * h[i] / 2.0];
-        est[i] = [a.theta_hat[2 * i] + beta[0], a.theta_hat[2 * i + 1] + beta[1]];
+        est[i] = [
+            a.theta_hat[2 * i] + beta[0],
+            a.theta_hat[2 * i + 1] + beta[1],
+        ];
         m_est[i] = est[i][0] + est[i][1] * h[i];
     }
     // B δ = I ω̇_des − h×ω − ϑ_estᵀρ.

@@ -61,14 +61,54 @@ pub fn scenarios() -> Vec<Scenario> {
     };
     use AirspeedVariant::{Cubic, Linear};
     vec![
-        s("plan", "section 6.4's whole flight plan (Fig. 10), beta = gamma nu^3", 0..9, Cubic),
-        s("plan-linear", "whole plan with the second airspeed design (beta = gamma nu, kappa = k V^2)", 0..9, Linear),
-        s("climb", "sector 1: climb 30 -> 60 m at 12 m/s from 26 m/s", 0..1, Cubic),
-        s("accelerate", "sector 2: accelerate 26 -> 42 m/s at 60 m", 1..2, Cubic),
-        s("turn", "sector 3: 180 deg turn, R = 200 m, roll about 43 deg", 2..3, Cubic),
-        s("roll", "sector 4: 180 deg roll to inverted flight on a line", 3..4, Cubic),
-        s("inverted-turn", "sectors 4-5: roll, then 180 deg inverted turn, R = 200 m, roll about 137 deg", 3..5, Cubic),
-        s("figure-eight", "sector 7: two 270 deg turns, R = 110 m, roll about 60 deg", 6..8, Cubic),
+        s(
+            "plan",
+            "section 6.4's whole flight plan (Fig. 10), beta = gamma nu^3",
+            0..9,
+            Cubic,
+        ),
+        s(
+            "plan-linear",
+            "whole plan with the second airspeed design (beta = gamma nu, kappa = k V^2)",
+            0..9,
+            Linear,
+        ),
+        s(
+            "climb",
+            "sector 1: climb 30 -> 60 m at 12 m/s from 26 m/s",
+            0..1,
+            Cubic,
+        ),
+        s(
+            "accelerate",
+            "sector 2: accelerate 26 -> 42 m/s at 60 m",
+            1..2,
+            Cubic,
+        ),
+        s(
+            "turn",
+            "sector 3: 180 deg turn, R = 200 m, roll about 43 deg",
+            2..3,
+            Cubic,
+        ),
+        s(
+            "roll",
+            "sector 4: 180 deg roll to inverted flight on a line",
+            3..4,
+            Cubic,
+        ),
+        s(
+            "inverted-turn",
+            "sectors 4-5: roll, then 180 deg inverted turn, R = 200 m, roll about 137 deg",
+            3..5,
+            Cubic,
+        ),
+        s(
+            "figure-eight",
+            "sector 7: two 270 deg turns, R = 110 m, roll about 60 deg",
+            6..8,
+            Cubic,
+        ),
     ]
 }
 
@@ -98,8 +138,14 @@ pub fn run_scenario(name: &str, opts: &RunOptions) -> Result<sim::FlightRun, Sim
     let sc = scenarios()
         .into_iter()
         .find(|s| s.name == name)
-        .ok_or(SimError::InvalidSpan { t0: 0.0, t1: f64::NAN })?;
-    let lp = scenario_loop(&sc).ok_or(SimError::InvalidSpan { t0: 0.0, t1: f64::NAN })?;
+        .ok_or(SimError::InvalidSpan {
+            t0: 0.0,
+            t1: f64::NAN,
+        })?;
+    let lp = scenario_loop(&sc).ok_or(SimError::InvalidSpan {
+        t0: 0.0,
+        t1: f64::NAN,
+    })?;
     let t_end = opts.t_end.unwrap_or_else(|| nominal_duration(&lp.plan));
     sim::fly(lp, t_end, opts.rtol.unwrap_or(1e-6), 0.05)
 }
@@ -221,7 +267,8 @@ pub fn figures(
     Figure::new("Fig. 10: trajectory of the aircraft (flown) and the planned path")
         .columns(2)
         .trajectory3d("east [m]", "north [m]", "altitude [m]", |p| {
-            p.series3("planned path", &pe, &pn, &ph).series3("flown", &e, &n, &h)
+            p.series3("planned path", &pe, &pn, &ph)
+                .series3("flown", &e, &n, &h)
         })
         .trajectory2d("east [m]", "north [m]", |p| {
             p.series_styled("planned path", &pe, &pn, Style::color(0))
@@ -236,15 +283,23 @@ pub fn figures(
 
     let ft = out_dir.join(format!("flight_tracking{tag}.png"));
     Figure::new("Tracking errors along the flight plan")
-        .panel("V - V_d [m/s]", |p| p.series("airspeed error", &t, &get("e_v")))
+        .panel("V - V_d [m/s]", |p| {
+            p.series("airspeed error", &t, &get("e_v"))
+        })
         .panel("attitude error [deg]", |p| {
             p.series("roll", &t, &deg(&get("e_phi")))
                 .series("pitch", &t, &deg(&get("e_theta")))
                 .series("yaw", &t, &deg(&get("e_psi")))
         })
-        .panel("h - h_d [m]", |p| p.series("altitude error", &t, &get("e_h")))
-        .panel("path error [m]", |p| p.series("cross-track / radial", &t, &get("path_error")))
-        .panel("sector", |p| p.series("active sector", &t, &get("sector")).no_legend())
+        .panel("h - h_d [m]", |p| {
+            p.series("altitude error", &t, &get("e_h"))
+        })
+        .panel("path error [m]", |p| {
+            p.series("cross-track / radial", &t, &get("path_error"))
+        })
+        .panel("sector", |p| {
+            p.series("active sector", &t, &get("sector")).no_legend()
+        })
         .save(&ft)?;
     figs.push(FigureOut {
         path: ft,
@@ -254,14 +309,19 @@ pub fn figures(
     let fa = out_dir.join(format!("flight_attitude{tag}.png"));
     Figure::new("Attitude and airspeed: references and responses")
         .panel("roll [deg]", |p| {
-            p.series("phi_d", &t, &deg(&get("phi_d"))).series("phi", &t, &deg(&get("phi")))
+            p.series("phi_d", &t, &deg(&get("phi_d")))
+                .series("phi", &t, &deg(&get("phi")))
         })
         .panel("pitch [deg]", |p| {
             p.series("theta_d", &t, &deg(&get("theta_d")))
                 .series("theta", &t, &deg(&get("theta")))
         })
-        .panel("airspeed [m/s]", |p| p.series("V_d", &t, &get("vd")).series("V", &t, &get("va")))
-        .panel("altitude [m]", |p| p.series("h_d", &t, &get("hd")).series("h", &t, &get("h")))
+        .panel("airspeed [m/s]", |p| {
+            p.series("V_d", &t, &get("vd")).series("V", &t, &get("va"))
+        })
+        .panel("altitude [m]", |p| {
+            p.series("h_d", &t, &get("hd")).series("h", &t, &get("h"))
+        })
         .panel("surfaces [deg]", |p| {
             p.series("aileron", &t, &deg(&get("da")))
                 .series("elevator", &t, &deg(&get("de")))
@@ -277,21 +337,43 @@ pub fn figures(
     let fe = out_dir.join(format!("flight_estimates{tag}.png"));
     Figure::new("Estimated aerodynamic moments and forces (estimates start at zero)")
         .panel("L [N m]", |p| {
-            p.series("estimate", &t, &get("m_est_l")).series("true (unknown part)", &t, &get("m_true_l"))
+            p.series("estimate", &t, &get("m_est_l")).series(
+                "true (unknown part)",
+                &t,
+                &get("m_true_l"),
+            )
         })
         .panel("M [N m]", |p| {
-            p.series("estimate", &t, &get("m_est_m")).series("true (unknown part)", &t, &get("m_true_m"))
+            p.series("estimate", &t, &get("m_est_m")).series(
+                "true (unknown part)",
+                &t,
+                &get("m_true_m"),
+            )
         })
         .panel("N [N m]", |p| {
-            p.series("estimate", &t, &get("m_est_n")).series("true (unknown part)", &t, &get("m_true_n"))
+            p.series("estimate", &t, &get("m_est_n")).series(
+                "true (unknown part)",
+                &t,
+                &get("m_true_n"),
+            )
         })
-        .panel("X [N]", |p| p.series("estimate", &t, &get("f_est_x")).series("true", &t, &get("f_true_x")))
-        .panel("Y [N]", |p| p.series("estimate", &t, &get("f_est_y")).series("true", &t, &get("f_true_y")))
-        .panel("Z [N]", |p| p.series("estimate", &t, &get("f_est_z")).series("true", &t, &get("f_true_z")))
+        .panel("X [N]", |p| {
+            p.series("estimate", &t, &get("f_est_x"))
+                .series("true", &t, &get("f_true_x"))
+        })
+        .panel("Y [N]", |p| {
+            p.series("estimate", &t, &get("f_est_y"))
+                .series("true", &t, &get("f_true_y"))
+        })
+        .panel("Z [N]", |p| {
+            p.series("estimate", &t, &get("f_est_z"))
+                .series("true", &t, &get("f_true_z"))
+        })
         .save(&fe)?;
     figs.push(FigureOut {
         path: fe,
-        caption: "estimated moments (vartheta_est^T rho) and forces (F_hat + beta) vs the plant's".into(),
+        caption: "estimated moments (vartheta_est^T rho) and forces (F_hat + beta) vs the plant's"
+            .into(),
     });
     Ok(figs)
 }
@@ -311,8 +393,10 @@ pub fn reproduce(out_dir: &Path) -> Result<Reproduction, ExampleError> {
         let lp = scenario_loop(&sc).ok_or("plan missing")?;
         let plan = lp.plan.clone();
         let run = sim::fly(lp, nominal_duration(&plan), 1e-6, 0.05)?;
-        run.recording.write_csv(out_dir.join(format!("flight_{name}.csv")))?;
-        rep.figures.extend(figures(&run.recording, &plan, out_dir, tag)?);
+        run.recording
+            .write_csv(out_dir.join(format!("flight_{name}.csv")))?;
+        rep.figures
+            .extend(figures(&run.recording, &plan, out_dir, tag)?);
         rep.claims.extend(claims(&run.recording, &plan, name));
     }
     Ok(rep)
@@ -330,7 +414,9 @@ pub fn claims(rec: &Recording, plan: &FlightPlan, scenario: &str) -> Vec<Claim> 
         let name = label(st.index);
         out.push(Claim {
             example: "flight",
-            claim: format!("[{scenario}] sector {name}: airspeed and attitude errors -> 0 after {TRANSIENT} s"),
+            claim: format!(
+                "[{scenario}] sector {name}: airspeed and attitude errors -> 0 after {TRANSIENT} s"
+            ),
             measured: format!(
                 "max |V - V_d| = {:.2} m/s, max attitude error = {:.2} deg (t = {:.0}-{:.0} s)",
                 st.airspeed,
@@ -350,11 +436,13 @@ pub fn claims(rec: &Recording, plan: &FlightPlan, scenario: &str) -> Vec<Claim> 
             pass: st.altitude_final < 1.0 && st.path_final < 5.0,
         });
     }
-    let theta_max = ["vt1_0", "vt1_1", "vt2_0", "vt2_1", "vt3_0", "vt3_1", "fhat_x", "fhat_y", "fhat_z"]
-        .iter()
-        .filter_map(|n| rec.channel(n))
-        .flat_map(|c| c.iter().map(|v| v.abs()))
-        .fold(0.0_f64, f64::max);
+    let theta_max = [
+        "vt1_0", "vt1_1", "vt2_0", "vt2_1", "vt3_0", "vt3_1", "fhat_x", "fhat_y", "fhat_z",
+    ]
+    .iter()
+    .filter_map(|n| rec.channel(n))
+    .flat_map(|c| c.iter().map(|v| v.abs()))
+    .fold(0.0_f64, f64::max);
     out.push(Claim {
         example: "flight",
         claim: format!("[{scenario}] estimates bounded"),

@@ -122,12 +122,32 @@ impl FlightPlan {
             sectors: vec![
                 s("1 climb", line([0.0, 0.0], 0.0, 400.0), up, 26.0),
                 s("2 accelerate", line([400.0, 0.0], 0.0, 1000.0), up, 42.0),
-                s("3 turn R200", arc([1400.0, 200.0], 200.0, 1.0, -FRAC_PI_2, 180.0), up, 42.0),
+                s(
+                    "3 turn R200",
+                    arc([1400.0, 200.0], 200.0, 1.0, -FRAC_PI_2, 180.0),
+                    up,
+                    42.0,
+                ),
                 s("4 roll 180", line([1400.0, 400.0], PI, 400.0), inv, 42.0),
-                s("5 inverted turn", arc([1000.0, 600.0], 200.0, -1.0, -FRAC_PI_2, 180.0), inv, 42.0),
+                s(
+                    "5 inverted turn",
+                    arc([1000.0, 600.0], 200.0, -1.0, -FRAC_PI_2, 180.0),
+                    inv,
+                    42.0,
+                ),
                 s("6 level", line([1000.0, 800.0], 0.0, 600.0), up, 42.0),
-                s("7a turn R110", arc([1600.0, 910.0], 110.0, 1.0, -FRAC_PI_2, 270.0), up, 42.0),
-                s("7b turn R110", arc([1380.0, 910.0], 110.0, -1.0, 0.0, 270.0), up, 42.0),
+                s(
+                    "7a turn R110",
+                    arc([1600.0, 910.0], 110.0, 1.0, -FRAC_PI_2, 270.0),
+                    up,
+                    42.0,
+                ),
+                s(
+                    "7b turn R110",
+                    arc([1380.0, 910.0], 110.0, -1.0, 0.0, 270.0),
+                    up,
+                    42.0,
+                ),
                 s("8 run-out", line([1380.0, 1020.0], 0.0, 250.0), up, 42.0),
             ],
         }
@@ -167,9 +187,10 @@ impl Segment {
     /// Point at fraction `f ∈ [0, 1]` of the segment.
     pub fn point_at(&self, f: f64) -> [f64; 2] {
         match *self {
-            Segment::Line { p0, chi, length } => {
-                [p0[0] + f * length * chi.cos(), p0[1] + f * length * chi.sin()]
-            }
+            Segment::Line { p0, chi, length } => [
+                p0[0] + f * length * chi.cos(),
+                p0[1] + f * length * chi.sin(),
+            ],
             Segment::Arc {
                 center,
                 radius,
@@ -178,7 +199,10 @@ impl Segment {
                 sweep,
             } => {
                 let eta = eta0 + dir.signum() * f * sweep;
-                [center[0] + radius * eta.cos(), center[1] + radius * eta.sin()]
+                [
+                    center[0] + radius * eta.cos(),
+                    center[1] + radius * eta.sin(),
+                ]
             }
         }
     }

@@ -5,7 +5,9 @@
 use super::aerosonde::{ix, matvec, N_PLANT};
 use super::closed_loop::{FlightLoop, I_F, I_THETA, NX};
 use super::plan::wrap;
-use iandi_runtime::{simulate_dense, Dopri5, Hybrid, OdeSystem, Output, Periodic, Recording, SimError};
+use iandi_runtime::{
+    simulate_dense, Dopri5, Hybrid, OdeSystem, Output, Periodic, Recording, SimError,
+};
 
 /// The closed loop with its mission-manager clock (the hybrid system).
 #[derive(Clone, Debug)]
@@ -43,12 +45,63 @@ impl Hybrid for Mission {
 
 /// Channels of the flight recording (time first).
 pub const CHANNELS: &[&str] = &[
-    "t", "sector", "pn", "pe", "h", "u", "v", "w", "phi", "theta", "psi", "p", "q", "r", "da",
-    "de", "dr", "thrust", "va", "vd", "alpha", "beta", "phi_d", "theta_d", "psi_d", "hd",
-    "path_error", "e_v", "e_phi", "e_theta", "e_psi", "e_h", "cmd_da", "cmd_de", "cmd_dr",
-    "cmd_thrust", "m_est_l", "m_est_m", "m_est_n", "m_true_l", "m_true_m", "m_true_n", "f_est_x",
-    "f_est_y", "f_est_z", "f_true_x", "f_true_y", "f_true_z", "vt1_0", "vt1_1", "vt2_0", "vt2_1",
-    "vt3_0", "vt3_1", "fhat_x", "fhat_y", "fhat_z",
+    "t",
+    "sector",
+    "pn",
+    "pe",
+    "h",
+    "u",
+    "v",
+    "w",
+    "phi",
+    "theta",
+    "psi",
+    "p",
+    "q",
+    "r",
+    "da",
+    "de",
+    "dr",
+    "thrust",
+    "va",
+    "vd",
+    "alpha",
+    "beta",
+    "phi_d",
+    "theta_d",
+    "psi_d",
+    "hd",
+    "path_error",
+    "e_v",
+    "e_phi",
+    "e_theta",
+    "e_psi",
+    "e_h",
+    "cmd_da",
+    "cmd_de",
+    "cmd_dr",
+    "cmd_thrust",
+    "m_est_l",
+    "m_est_m",
+    "m_est_n",
+    "m_true_l",
+    "m_true_m",
+    "m_true_n",
+    "f_est_x",
+    "f_est_y",
+    "f_est_z",
+    "f_true_x",
+    "f_true_y",
+    "f_true_z",
+    "vt1_0",
+    "vt1_1",
+    "vt2_0",
+    "vt2_1",
+    "vt3_0",
+    "vt3_1",
+    "fhat_x",
+    "fhat_y",
+    "fhat_z",
 ];
 
 /// One recorded sample.
@@ -136,7 +189,9 @@ pub struct FlightRun {
 /// Flies `lp` for `t_end` seconds (or until the plan is complete and a further
 /// `tail` seconds have passed, whichever is first), recording every `dt`.
 pub fn fly(lp: FlightLoop, t_end: f64, rtol: f64, dt: f64) -> Result<FlightRun, SimError> {
-    let x0 = lp.initial_state().ok_or(SimError::InvalidSpan { t0: 0.0, t1: t_end })?;
+    let x0 = lp
+        .initial_state()
+        .ok_or(SimError::InvalidSpan { t0: 0.0, t1: t_end })?;
     let mut mission = Mission::new(lp, 0.0)?;
     let mut rec = Recording::new(CHANNELS);
     rec.reserve((t_end / dt) as usize + 2);
