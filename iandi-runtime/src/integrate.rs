@@ -312,7 +312,7 @@ impl<S: State> Stepper<S> for Rk4Stepper<S> {
 
     fn step<Sys: OdeSystem<State = S>>(&mut self, sys: &Sys, t_stop: f64) -> Result<(), SimError> {
         let remaining = t_stop - self.t;
-        if !(remaining > 0.0) {
+        if remaining.is_nan() || remaining <= 0.0 {
             return Err(SimError::InvalidSpan {
                 t0: self.t,
                 t1: t_stop,
@@ -466,7 +466,7 @@ impl Dopri5 {
                 return Err(SimError::InvalidStep { h });
             }
         }
-        if !(self.hmax > 0.0) {
+        if self.hmax.is_nan() || self.hmax <= 0.0 {
             return Err(SimError::InvalidStep { h: self.hmax });
         }
         let ok = |v: f64, lo: f64, hi: f64| v.is_finite() && v > lo && v < hi;
@@ -608,7 +608,7 @@ impl<S: State> Stepper<S> for Dopri5Stepper<S> {
         self.h_used = 0.0;
         self.last_rejected = false;
         self.non_finite = None;
-        if !(self.h > 0.0) {
+        if self.h.is_nan() || self.h <= 0.0 {
             self.h = match self.cfg.h0 {
                 Some(h0) => h0.min(self.cfg.hmax),
                 None => self.initial_step(sys, t, t_end),
@@ -619,7 +619,7 @@ impl<S: State> Stepper<S> for Dopri5Stepper<S> {
 
     fn step<Sys: OdeSystem<State = S>>(&mut self, sys: &Sys, t_stop: f64) -> Result<(), SimError> {
         let remaining = t_stop - self.t;
-        if !(remaining > 0.0) {
+        if remaining.is_nan() || remaining <= 0.0 {
             return Err(SimError::InvalidSpan {
                 t0: self.t,
                 t1: t_stop,

@@ -38,7 +38,7 @@ pub use integrate::{
     DEFAULT_MAX_STEPS,
 };
 pub use metrics::MetricError;
-pub use plot::{Figure, Line, Panel, PlotError, Style};
+pub use plot::{Figure, Line, Panel, PlotError, Series3, Style};
 pub use record::{RecordError, Recording};
 pub use sweep::{linspace, sweep, Grid, Rng, Summary, SweepReport};
 pub use system::{OdeSystem, State};

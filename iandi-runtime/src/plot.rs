@@ -70,6 +70,9 @@ fn draw_err<E: std::fmt::Debug>(e: E) -> PlotError {
     PlotError::Draw(format!("{e:?}"))
 }
 
+/// A named 3-D series `(name, x, y, z)` for [`Figure::projections`].
+pub type Series3<'a> = (&'a str, &'a [f64], &'a [f64], &'a [f64]);
+
 /// Line pattern of a series.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Line {
@@ -366,11 +369,7 @@ impl Figure {
 
     /// Adds the three projections (x–y, x–z, y–z) of 3-D trajectories as
     /// equal-aspect 2-D panels; `series` are `(name, x, y, z)`.
-    pub fn projections(
-        mut self,
-        labels: [&str; 3],
-        series: &[(&str, &[f64], &[f64], &[f64])],
-    ) -> Self {
+    pub fn projections(mut self, labels: [&str; 3], series: &[Series3<'_>]) -> Self {
         let pairs = [(0, 1), (0, 2), (1, 2)];
         for (a, b) in pairs {
             let mut p = Panel::new(Kind::Xy { equal: true }, labels[a], labels[b], "");
@@ -660,7 +659,7 @@ fn tick_formatter(lo: f64, hi: f64) -> impl Fn(&f64) -> String {
         if *v == 0.0 || v.abs() < 1e-9 * span {
             return "0".to_string();
         }
-        if big >= 1e5 || big < 1e-3 {
+        if !(1e-3..1e5).contains(&big) {
             return format!("{v:.2e}");
         }
         let digits = if span > 0.0 {

@@ -158,11 +158,11 @@ pub fn rk_stages<Sys: OdeSystem, const S: usize>(
         xi = *x;
         {
             let xs = xi.as_mut_slice();
-            for j in 0..i {
+            for (j, kj) in k.iter().enumerate().take(i) {
                 let a = tab.a[i][j];
                 if a != 0.0 {
                     let ha = h * a;
-                    for (xv, kv) in xs.iter_mut().zip(k[j].as_slice()) {
+                    for (xv, kv) in xs.iter_mut().zip(kj.as_slice()) {
                         *xv += ha * kv;
                     }
                 }

@@ -258,11 +258,17 @@ fn pwm_switching_matches_the_analytic_solution() {
         // Exact recursion over one period: on for d·T, off for (1−d)·T.
         let mut x = 0.0;
         let mut worst: f64 = 0.0;
-        for k in 0..n_periods {
-            let (tk, d) = pwm.duties[k];
+        assert!(pwm.duties.len() >= n_periods && period_starts.len() >= n_periods);
+        for (k, (&(tk, d), &start)) in pwm
+            .duties
+            .iter()
+            .zip(&period_starts)
+            .enumerate()
+            .take(n_periods)
+        {
             assert_eq!(tk, PERIOD * k as f64, "period start {k}");
             assert!((d - duty(x)).abs() < 1e-6, "duty {k}: {d} vs {}", duty(x));
-            worst = worst.max((period_starts[k] - x).abs());
+            worst = worst.max((start - x).abs());
             let x_on = V + (x - V) * (-d * PERIOD / TAU).exp();
             x = x_on * (-(1.0 - d) * PERIOD / TAU).exp();
         }

@@ -71,7 +71,10 @@ fn rk4_matches_matrix_exponential_with_order_four() {
 /// The restricted three-body problem (Hairer, Nørsett & Wanner, I, II.0).
 struct Arenstorf;
 const MU: f64 = 0.012277471;
+// published digits (Hairer, Nørsett & Wanner), kept as given
+#[allow(clippy::excessive_precision)]
 const ARENSTORF_T: f64 = 17.065_216_560_157_962_558_891_720_624_9;
+#[allow(clippy::excessive_precision)]
 const ARENSTORF_X0: [f64; 4] = [0.994, 0.0, 0.0, -2.001_585_106_379_082_522_405_378_622_24];
 impl OdeSystem for Arenstorf {
     type State = [f64; 4];
