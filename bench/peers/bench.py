@@ -264,6 +264,19 @@ def build_rust():
     return exes
 
 
+def build_rust_sim():
+    """Build bench/handwritten/sim (depends on ../../iandi-runtime). None (and a log line) on failure:
+    the runtime is another engineer's crate and may be mid-edit."""
+    if subprocess.run(["sh", "-c", "command -v cargo"], capture_output=True).returncode != 0:
+        return None
+    env = dict(os.environ, CARGO_TARGET_DIR=str(BUILD / "rust-sim"), RUSTFLAGS=RUST_FLAVOURS["native"])
+    r = subprocess.run(["cargo", "build", "--release", "--offline", "--quiet"], cwd=RUST_DIR / "sim", env=env, capture_output=True, text=True)
+    if r.returncode != 0:
+        log("bench/handwritten/sim did not build; skipped:", r.stderr[-2000:])
+        return None
+    return BUILD / "rust-sim" / "release" / "iandi-bench-handwritten-sim"
+
+
 def rust_eval(exe, system, pts, nout):
     ptsf, outf = BUILD / f"rust_eval_{system}.bin", BUILD / f"rust_eval_{system}.out"
     np.ascontiguousarray(pts, dtype=np.float64).tofile(ptsf)
@@ -368,7 +381,7 @@ def time_python_call(f, x, number, repeat):
     return stats([1e9 * ti / number for ti in t])
 
 
-def integrate_runs(wr_ad_const, wr_sympy_const, reps_cvodes, reps_scipy):
+def integrate_runs(wr_ad_const, wr_sympy_const, reps_cvodes, reps_scipy, sim_exe=None):
     x0 = np.array(cl.WING_X0)
     out = {}
     # Tight reference (SciPy DOP853, rtol 1e-13), cross-checked against a second tight run.
@@ -393,6 +406,7 @@ def integrate_runs(wr_ad_const, wr_sympy_const, reps_cvodes, reps_scipy):
 
     # CasADi cvodes, rhs as an SX expression evaluated by CasADi's virtual machine.
     X = ca.SX.sym("x", 8)
+    integs = {}
     for label, fn, extra in [
         ("cvodes_bdf_newton_default", wr_ad_const, {}),
         ("cvodes_adams", wr_ad_const, {"linear_multistep_method": "adams"}),
@@ -400,6 +414,7 @@ def integrate_runs(wr_ad_const, wr_sympy_const, reps_cvodes, reps_scipy):
     ]:
         opts = {"reltol": 1e-8, "abstol": 1e-10, "max_num_steps": 1000000, **extra}
         integ = ca.integrator("I", "cvodes", {"x": X, "ode": fn(X)}, 0.0, 10.0, opts)
+        integs[label] = integ
         r = integ(x0=x0)
         times = []
         for _ in range(reps_cvodes):
@@ -449,6 +464,73 @@ def integrate_runs(wr_ad_const, wr_sympy_const, reps_cvodes, reps_scipy):
         "options": {"reltol": 1e-8, "abstol": 1e-10, "jit": "gcc " + " ".join(CFLAGS)},
     }
     log("cvodes jit", f"{out['cvodes_bdf_newton_jit_rhs']['wall_s']['median']*1e3:.3f} ms")
+    integs["cvodes_bdf_newton_jit_rhs"] = integ
+
+    # Hand-written Rust rhs on iandi-runtime's Dopri5 (bench/handwritten/sim): not generated code,
+    # but the same integrator iandi's simulations use. Paired rounds with cvodes against machine load.
+    if sim_exe is not None:
+        def sim(reps, rtol, atol, form="careful"):
+            r = subprocess.run([str(sim_exe), str(reps), repr(rtol), repr(atol), form], capture_output=True, text=True, check=True)
+            return json.loads(r.stdout)
+
+        rng = np.random.default_rng(5)
+        names = ["rust_hand_dopri5", "cvodes_bdf_newton_default", "cvodes_bdf_newton_jit_rhs"]
+        samples = {k: [] for k in names}
+        last = None
+        for _ in range(reps_cvodes):
+            for i in rng.permutation(len(names)):
+                k = names[i]
+                if k == "rust_hand_dopri5":
+                    last = sim(1, 1e-8, 1e-10)
+                    samples[k].append(last["wall_s"][0])
+                else:
+                    cwd = os.getcwd()
+                    os.chdir(BUILD)
+                    try:
+                        t0 = time.perf_counter()
+                        integs[k](x0=x0)
+                        samples[k].append(time.perf_counter() - t0)
+                    finally:
+                        os.chdir(cwd)
+        xf = np.array(last["final_state"])
+        paired = {}
+        for k in names[1:]:
+            paired[k] = stats([a / b for a, b in zip(samples["rust_hand_dopri5"], samples[k])])
+            paired[k]["samples_peer_s"] = samples[k]
+        lit = sim(max(3, reps_cvodes // 3), 1e-8, 1e-10, "literal")
+        wp_rust = []
+        for rtol in (1e-6, 1e-8, 1e-10, 1e-12):
+            rr = sim(max(3, reps_cvodes // 3), rtol, rtol * 1e-2)
+            wp_rust.append(
+                {
+                    "peer": "rust_hand_dopri5",
+                    "rtol": rtol,
+                    "atol": rtol * 1e-2,
+                    "median_wall_s": statistics.median(rr["wall_s"]),
+                    "rhs_evals": rr["rhs_evals"],
+                    **err(np.array(rr["final_state"])),
+                }
+            )
+        out["rust_hand_dopri5"] = {
+            "what": "bench/handwritten WingRockHand::closed_loop_rhs on iandi_runtime::Dopri5::new(1e-8, 1e-10); "
+            "timed inside the Rust process (Instant), one warm-up run per process",
+            "wall_s": stats(samples["rust_hand_dopri5"]),
+            "final_state": xf.tolist(),
+            **err(xf),
+            "options": {"rtol": 1e-8, "atol": 1e-10},
+            "steps": last["steps"],
+            "rejected": last["rejected"],
+            "rhs_evals": last["rhs_evals"],
+            "paired_ratio": paired,
+            "literal_rhs_wall_s": stats(lit["wall_s"]),
+            "work_precision": wp_rust,
+            "command": f"{Path(sim_exe).relative_to(HERE)} REPS 1e-8 1e-10 careful",
+        }
+        log(
+            "rust hand + Dopri5",
+            f"{out['rust_hand_dopri5']['wall_s']['median']*1e3:.3f} ms, err {out['rust_hand_dopri5']['max_abs_err']:.1e},",
+            {k: f"{v['median']:.3f}" for k, v in paired.items()},
+        )
 
     # Work-precision: final-state error against the reference over a tolerance range.
     wp = []
@@ -498,6 +580,7 @@ def integrate_runs(wr_ad_const, wr_sympy_const, reps_cvodes, reps_scipy):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true", help="few repetitions (smoke test)")
+    ap.add_argument("--no-runtime-sim", action="store_true", help="skip the hand-written Rust rhs on iandi-runtime's Dopri5")
     ap.add_argument("--check-points", type=int, default=128, help="a power of two")
     args = ap.parse_args()
     BUILD.mkdir(exist_ok=True)
@@ -621,8 +704,9 @@ def main():
         }
         log("python eval", system, {k: f"{v['median']:.0f} ns" for k, v in result["python_eval_ns"][system].items()})
 
+    sim_exe = None if args.no_runtime_sim else build_rust_sim()
     result["integrate_wing_rock_10s"] = integrate_runs(
-        variants["wing_rock"]["casadi_ad_const"], variants["wing_rock"]["sympy_sx_const"], reps_cv, reps_sp
+        variants["wing_rock"]["casadi_ad_const"], variants["wing_rock"]["sympy_sx_const"], reps_cv, reps_sp, sim_exe
     )
     result["machine"]["loadavg_at_end"] = os.getloadavg()
     result["quick"] = args.quick

@@ -68,6 +68,15 @@ def render(r):
       f"{ir[cv]['max_abs_err']:.1e} | ≤ 0.1× | {PENDING} | {PENDING} |")
     w(f"| wing rock 10 s, rtol 1e-8 | SciPy RK45: {ir['scipy_rk45']['wall_s']['median'] * 1e3:.1f} ms, final-state error "
       f"{ir['scipy_rk45']['max_abs_err']:.1e} | ≤ 1/300× at equal error | {PENDING} | {PENDING} |")
+    if ir.get("rust_hand_dopri5"):
+        rh = ir["rust_hand_dopri5"]
+        pr = rh["paired_ratio"].get(cv) or rh["paired_ratio"]["cvodes_bdf_newton_default"]
+        w("")
+        w(f"Context, *not* iandi-generated code: the hand-written Rust closed loop (`bench/handwritten`) on "
+          f"`iandi_runtime::Dopri5` (rtol 1e-8, atol 1e-10) runs the 10 s wing rock in "
+          f"{rh['wall_s']['median'] * 1e3:.3f} ms (final-state error {rh['max_abs_err']:.1e}, {rh['rhs_evals']} rhs evals): "
+          f"{pr['median']:.3f}× `{cv}` (paired per round) and 1/{ir['scipy_rk45']['wall_s']['median'] / rh['wall_s']['median']:.0f} "
+          f"of SciPy RK45's time at a similar error ({ir['scipy_rk45']['max_abs_err']:.1e}).")
     w("")
     w("### Same right-hand side before timing")
     w("")
@@ -192,12 +201,23 @@ def render(r):
         work = f"{row['nsteps']} steps" if "nsteps" in row else (f"{row['nfev']} evals" if "nfev" in row else "—")
         w(f"| {label} | {tol} | {s['n']} | **{s['median'] * 1e3:.3f}** | {spread(s, 1e3, lambda x: f'{x:.3f}')} | "
           f"{row['max_abs_err']:.1e} | {work} |")
+    rh = ir.get("rust_hand_dopri5")
+    if rh:
+        s = rh["wall_s"]
+        w(f"| hand-written Rust rhs on `iandi_runtime::Dopri5` (not generated code; timed in-process) | rtol 1e-08, atol 1e-10 | "
+          f"{s['n']} | **{s['median'] * 1e3:.3f}** | {spread(s, 1e3, lambda x: f'{x:.3f}')} | {rh['max_abs_err']:.1e} | "
+          f"{rh['steps']} steps, {rh['rhs_evals']} evals |")
+        w("")
+        w("Hand-written Rust on the runtime's Dopri5 against cvodes, paired per round (ratio Rust ÷ cvodes, median "
+          "[q1–q3]): " + "; ".join(f"`{k}` **{v['median']:.3f}×** [{v['q1']:.3f}–{v['q3']:.3f}]" for k, v in rh["paired_ratio"].items())
+          + f". The literal-transcription rhs: {rh['literal_rhs_wall_s']['median'] * 1e3:.3f} ms. Command (from `bench/peers/`): "
+          f"`{rh['command']}`.")
     w("")
     w("Work–precision (same reference; median wall time):")
     w("")
     w("| peer | rtol | atol | median ms | final-state error |")
     w("|---|---|---|---|---|")
-    for row in ir["work_precision"]:
+    for row in ir["work_precision"] + (ir.get("rust_hand_dopri5") or {}).get("work_precision", []):
         w(f"| {row['peer']} | {row['rtol']:g} | {row['atol']:g} | {row['median_wall_s'] * 1e3:.2f} | {row['max_abs_err']:.1e} |")
     w("")
     w("Reference final state `[x1, x2, x3, θ̂1..θ̂5]`(10 s): `" + ", ".join(f"{x:.10g}" for x in ref["final_state"]) + "`")

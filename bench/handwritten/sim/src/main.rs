@@ -1,0 +1,90 @@
+//! Times the 10 s wing-rock closed loop (x(0) = (0.4, 0, 0), θ̂(0) = 0) of the
+//! hand-written rhs (`bench/handwritten`) on `iandi_runtime::Dopri5` — a preview of
+//! the runtime's share of the "10 s run" goal of issue #8, not generated code.
+//!
+//! usage: sim_timing <reps> <rtol> <atol> [careful|literal]
+//! prints {"wall_s": [...], "final_state": [...], "steps": .., "accepted": .., "rejected": .., "rhs_evals": ..}
+
+use std::hint::black_box;
+use std::process::ExitCode;
+use std::time::Instant;
+
+use iandi_bench_handwritten::wing_rock::{WingRockHand, THETA_TRUE};
+use iandi_runtime::{solve, Dopri5, OdeSystem};
+
+struct HandLoop {
+    d: WingRockHand,
+    literal: bool,
+}
+
+impl OdeSystem for HandLoop {
+    type State = [f64; 8];
+    #[inline]
+    fn rhs(&self, _t: f64, x: &[f64; 8], dx: &mut [f64; 8]) {
+        *dx = if self.literal {
+            self.d.closed_loop_rhs_literal(x, &THETA_TRUE)
+        } else {
+            self.d.closed_loop_rhs(x, &THETA_TRUE)
+        };
+    }
+}
+
+fn main() -> ExitCode {
+    let a: Vec<String> = std::env::args().skip(1).collect();
+    let parse = |i: usize| a.get(i).and_then(|s| s.parse::<f64>().ok());
+    let (Some(reps), Some(rtol), Some(atol)) = (parse(0), parse(1), parse(2)) else {
+        eprintln!("usage: sim_timing <reps> <rtol> <atol> [careful|literal]");
+        return ExitCode::from(2);
+    };
+    let sys = HandLoop {
+        d: WingRockHand::default(),
+        literal: a.get(3).map(String::as_str) == Some("literal"),
+    };
+    let x0 = [0.4, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+    let method = Dopri5::new(rtol, atol);
+    let mut times = Vec::new();
+    let mut last = None;
+    for r in 0..=(reps as usize) {
+        let t0 = Instant::now();
+        let sol = solve(
+            black_box(&sys),
+            0.0,
+            black_box(x0),
+            10.0,
+            &method,
+            |_, _| {},
+        );
+        let dt = t0.elapsed().as_secs_f64();
+        match sol {
+            Ok(s) => {
+                if r > 0 {
+                    times.push(dt); // r = 0: warm-up
+                }
+                last = Some(s);
+            }
+            Err(e) => {
+                eprintln!("sim_timing: {e}");
+                return ExitCode::from(1);
+            }
+        }
+    }
+    let Some(s) = last else {
+        return ExitCode::from(1);
+    };
+    let fmt = |v: &[f64]| {
+        v.iter()
+            .map(|x| format!("{x:e}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    println!(
+        "{{\"wall_s\": [{}], \"final_state\": [{}], \"steps\": {}, \"accepted\": {}, \"rejected\": {}, \"rhs_evals\": {}}}",
+        fmt(&times),
+        fmt(&s.x),
+        s.stats.steps,
+        s.stats.accepted,
+        s.stats.rejected,
+        s.stats.rhs_evals
+    );
+    ExitCode::SUCCESS
+}
