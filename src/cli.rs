@@ -121,7 +121,7 @@ pub fn list_text() -> String {
     for ex in examples() {
         let _ = writeln!(s, "{:<14} {}", ex.name(), ex.title());
         for d in ex.derivations() {
-            let _ = writeln!(s, "    design   {}", d.name);
+            let _ = writeln!(s, "    design   {}", d.design);
         }
         for sc in ex.scenarios() {
             let _ = writeln!(s, "    scenario {:<22} {}", sc.name, sc.description);
@@ -153,10 +153,16 @@ pub fn derive_text(ex: &dyn Example, format: DeriveFormat) -> String {
                         .laws
                         .iter()
                         .map(|l| {
-                            serde_json::json!({ "name": l.name, "text": l.text, "latex": l.latex })
+                            serde_json::json!({ "name": l.name, "what": l.what, "text": l.text, "latex": l.latex })
                         })
                         .collect();
-                    serde_json::json!({ "design": d.name, "laws": laws, "notes": d.notes })
+                    serde_json::json!({
+                        "design": d.design,
+                        "symbols": d.symbols.iter().map(|(s, m)| serde_json::json!({ "symbol": s, "meaning": m })).collect::<Vec<_>>(),
+                        "laws": laws,
+                        "invariance": d.invariance,
+                        "structure": d.structure,
+                    })
                 })
                 .collect();
             let v = serde_json::json!({ "example": ex.name(), "designs": designs });
@@ -167,18 +173,20 @@ pub fn derive_text(ex: &dyn Example, format: DeriveFormat) -> String {
         DeriveFormat::Text | DeriveFormat::Latex => {
             let mut s = String::new();
             for d in derivations {
-                let _ = writeln!(s, "# {}", d.name);
+                let _ = writeln!(s, "# {}", d.design);
+                for (sym, meaning) in d.symbols {
+                    let _ = writeln!(s, "symbol {sym}: {meaning}");
+                }
                 for l in d.laws {
                     let body = if format == DeriveFormat::Latex {
                         l.latex
                     } else {
                         l.text
                     };
-                    let _ = writeln!(s, "{} = {}", l.name, body);
+                    let _ = writeln!(s, "{} = {}    ({})", l.name, body, l.what);
                 }
-                for n in d.notes {
-                    let _ = writeln!(s, "note: {n}");
-                }
+                let _ = writeln!(s, "invariance: {}", d.invariance);
+                let _ = writeln!(s, "structure: {}", d.structure);
                 s.push('\n');
             }
             s

@@ -72,7 +72,7 @@ fn derive_prints_text_latex_and_json() {
         let (code, text, err) = iandi(&["derive", ex.name()]);
         assert_eq!(code, 0, "{err}");
         for d in ex.derivations() {
-            assert!(text.contains(d.name), "{text}");
+            assert!(text.contains(d.design), "{text}");
             for law in d.laws {
                 assert!(text.contains(law.text), "{} missing in {text}", law.name);
             }
