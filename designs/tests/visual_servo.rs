@@ -4,11 +4,14 @@
 use iandi_designs::registry::{Example, RunOptions};
 use iandi_designs::visual_servo::asymptote::{limit_angle, paper_zdot, LimitAngle};
 use iandi_designs::visual_servo::example::{controller, max_image_gap, VisualServoExample};
-use iandi_designs::visual_servo::laws::{s_of, ServoController};
+use iandi_designs::visual_servo::laws::{s_of, HandProposition1, ServoController};
 use iandi_designs::visual_servo::reference::Reference;
 use iandi_designs::visual_servo::robot::{rotate, wrap_angle, Camera};
+use iandi_designs::visual_servo::sim::CIRCLE;
 use iandi_designs::visual_servo::sim::{scenario, simulate_image, simulate_robot, Scenario};
-use iandi_runtime::{Recording, SimError};
+use iandi_designs::visual_servo::VisualServo;
+use iandi_designs::visual_servo::VisualServoLoop;
+use iandi_runtime::{solve_dense, Dopri5, Output, Recording, SimError};
 use proptest::prelude::*;
 
 fn sc(name: &str) -> Scenario {
@@ -77,6 +80,35 @@ fn tracking_with_scale_mismatch_converges_to_w_of_29_with_z_to_minus_arccos() {
     let rec = simulate_robot(&s, controller(a_m), None, None).expect("runs");
     let image = simulate_image(&s, controller(a_m), None, None).expect("runs");
     assert!(max_image_gap(&rec, &image) < 1e-6);
+    // the macro's own closed loop (its design model, true theta and a) agrees too
+    fn circle(t: f64) -> [f64; 6] {
+        CIRCLE.eval(t)
+    }
+    let lp = VisualServoLoop {
+        design: controller(a_m),
+        theta: [s.camera.theta],
+        uncertain: [a],
+        reference: circle,
+    };
+    let x0 = [at(&rec, "x1", 0.0), at(&rec, "x2", 0.0), s.theta_hat0];
+    let mut gap: f64 = 0.0;
+    let mut k = 0;
+    let (x1, x2) = (ch(&rec, "x1"), ch(&rec, "x2"));
+    solve_dense(
+        &lp,
+        0.0,
+        x0,
+        s.t_end,
+        &Dopri5::new(s.rtol, 1e-12),
+        Output::Every(s.dt_out),
+        |_, y| {
+            gap = gap.max((y[0] - x1[k]).hypot(y[1] - x2[k]));
+            k += 1;
+        },
+    )
+    .expect("generated loop runs");
+    assert_eq!(k, x1.len());
+    assert!(gap < 1e-6, "robot vs generated VisualServoLoop: {gap:e}");
     // the error itself does not vanish (a != a_m and |x*'| = 0.2 does not decay) ...
     assert!(last(&rec, "e_norm") > 0.03, "{}", last(&rec, "e_norm"));
     // ... it converges to the solution w of (29), w(0) = x~(0)
@@ -162,6 +194,19 @@ fn near_singular_jacobian_stops_the_run_with_time_and_configuration() {
 }
 
 #[test]
+fn derivation_text_snapshot() {
+    let d = VisualServo::derivation();
+    insta::assert_snapshot!("visual_servo_derivation", d.to_string());
+    let latex: String = d
+        .laws
+        .iter()
+        .map(|l| format!("{} = {}\n", l.name, l.latex))
+        .collect();
+    insta::assert_snapshot!("visual_servo_derivation_latex", latex);
+    assert_eq!(VisualServoExample.derivations(), vec![d]);
+}
+
+#[test]
 fn registry_example_lists_scenarios_and_rejects_unknown_ones() {
     let ex = VisualServoExample;
     assert_eq!(ex.name(), "visual-servo");
@@ -196,6 +241,7 @@ fn zdot_numeric(
     th: f64,
 ) -> f64 {
     let z = |t: f64, x: [f64; 2], th: f64| ctrl.estimate(&x, th, &r.eval(t)) - cam.theta;
+    // (generic: the ServoController methods)
     let rv = r.eval(t);
     let u = ctrl.control(&x, th, &rv);
     let xd = rotate(cam.theta, &u);
@@ -210,8 +256,8 @@ fn zdot_numeric(
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(200))]
 
-    /// ż = −|s|²((a/a_m) cos z − 1) (section 4) holds along the closed loop at
-    /// random states, references, camera angles and scales.
+    /// ż = −|s|²((a/a_m) cos z − 1) (section 4) holds along the closed loop of
+    /// the generated laws at random states, references, camera angles and scales.
     #[test]
     fn zdot_formula_matches_the_derivative_of_z_along_the_loop(
         x1 in -1.0f64..1.0, x2 in -1.0f64..1.0, th in -3.0f64..3.0,
@@ -223,11 +269,53 @@ proptest! {
         let r = Reference::Circle { center: [0.1, 0.1], radius, omega, phase: 0.3 };
         let x = [x1, x2];
         let rv = r.eval(t);
-        let z = ctrl.estimate(&x, th, &rv) - theta;
+        let z = ServoController::estimate(&ctrl, &x, th, &rv) - theta;
         let s = s_of(&x, &rv);
-        let formula = paper_zdot(a, ctrl.nominal_scale(), &s, z);
+        let formula = paper_zdot(a, ctrl.a_m, &s, z);
         let numeric = zdot_numeric(&ctrl, &cam, &r, t, x, th);
         prop_assert!((formula - numeric).abs() < 1e-6 * (1.0 + formula.abs()), "{} vs {}", formula, numeric);
+    }
+
+    /// The generated `off_manifold` is the paper's ż, with u = the generated law
+    /// at θ̂ = θ + z − β(s).
+    #[test]
+    fn generated_off_manifold_is_the_papers_zdot(
+        x1 in -1.0f64..1.0, x2 in -1.0f64..1.0, z in -3.1f64..3.1,
+        theta in -3.0f64..3.0, a in 0.2f64..2.0, a_m in 0.2f64..2.0,
+        r in proptest::array::uniform6(-0.5f64..0.5),
+    ) {
+        let ctrl = VisualServo { a_m };
+        let x = [x1, x2];
+        let s = s_of(&x, &r);
+        let beta = 0.5 * (s[0] * s[0] + s[1] * s[1]);
+        let theta_hat = [theta + z - beta];
+        let u = ctrl.control(&x, &theta_hat, &r);
+        let gen = ctrl.off_manifold(&x, &[theta], &[z], &u, &[a], &r)[0];
+        let paper = paper_zdot(a, a_m, &s, z);
+        prop_assert!((gen - paper).abs() < 1e-12 * (1.0 + paper.abs()), "{} vs {}", gen, paper);
+        // and z itself is what the generated code says it is
+        let me = ctrl.manifold_error(&x, &theta_hat, &[theta], &r)[0];
+        prop_assert!((me - z).abs() < 1e-12, "{} vs {}", me, z);
+    }
+
+    /// The generated laws are (27): u = −e^{−J(θ̂+β)} s / a_m and
+    /// θ̂̇ = sᵀ(s + ẋ* + ẍ*), against the hand transcription and the formula.
+    #[test]
+    fn generated_laws_are_proposition_1(
+        x1 in -1.0f64..1.0, x2 in -1.0f64..1.0, th in -3.0f64..3.0,
+        a_m in 0.2f64..2.0, r in proptest::array::uniform6(-0.5f64..0.5),
+    ) {
+        let (gen, hand) = (VisualServo { a_m }, HandProposition1 { a_m });
+        let x = [x1, x2];
+        let u = gen.control(&x, &[th], &r);
+        let uh = hand.control(&x, th, &r);
+        prop_assert!((u[0] - uh[0]).abs() < 1e-12 && (u[1] - uh[1]).abs() < 1e-12);
+        let s = s_of(&x, &r);
+        let w_paper = s[0] * (s[0] + r[2] + r[4]) + s[1] * (s[1] + r[3] + r[5]);
+        let w = gen.update(&x, &[th], &u, &r)[0];
+        prop_assert!((w - w_paper).abs() < 1e-12 * (1.0 + w_paper.abs()), "{} vs {}", w, w_paper);
+        let est = gen.estimate(&x, &[th], &r)[0];
+        prop_assert!((est - hand.estimate(&x, th, &r)).abs() < 1e-12);
     }
 }
 
@@ -244,19 +332,9 @@ fn reproduce_writes_the_figures_and_measures_every_claim() {
     assert_eq!(out.claims.len(), 7);
     for c in &out.claims {
         assert_eq!(c.example, "visual-servo");
-        assert!(
-            c.measured.chars().any(|ch| ch.is_ascii_digit()),
-            "{}",
-            c.measured
-        );
+        assert!(c.measured.chars().any(|ch| ch.is_ascii_digit()), "{}", c.measured);
         // every claim holds except (29) with the sign as printed
-        assert_eq!(
-            c.pass,
-            !c.claim.contains("as printed"),
-            "{}: {}",
-            c.claim,
-            c.measured
-        );
+        assert_eq!(c.pass, !c.claim.contains("as printed"), "{}: {}", c.claim, c.measured);
     }
     let _ = std::fs::remove_dir_all(&dir);
 }

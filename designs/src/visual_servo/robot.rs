@@ -113,8 +113,8 @@ impl TwoLinkArm {
     ) -> Result<[f64; 2], NearSingular> {
         let j = self.jacobian(q);
         let det = j[0][0] * j[1][1] - j[0][1] * j[1][0];
-        // `!(a >= b)` also catches a NaN determinant.
-        if !(det.abs() >= threshold) {
+        // a NaN determinant (NaN angles) is refused too
+        if det.is_nan() || det.abs() < threshold {
             return Err(NearSingular {
                 q: *q,
                 det,
