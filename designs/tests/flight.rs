@@ -424,3 +424,265 @@ fn reproduce_full_plan() {
         println!("{}", f.path.display());
     }
 }
+
+// ---------------------------------------------------------------------------
+// The `design!`-generated laws against the hand transcription and the paper.
+// ---------------------------------------------------------------------------
+
+use iandi_designs::flight::airspeed::{AirspeedCubic, AirspeedLinear};
+use iandi_designs::flight::attitude::Attitude;
+use iandi_designs::flight::closed_loop::LawSource;
+use iandi_designs::flight::generated;
+use iandi_designs::flight::guidance::{ArcGuidance, LineGuidance};
+use iandi_designs::flight::guidance_laws;
+
+fn close(a: f64, b: f64, what: &str) {
+    assert!(
+        (a - b).abs() <= 1e-9 * (1.0 + a.abs().max(b.abs())),
+        "{what}: generated {a} vs hand {b}"
+    );
+}
+
+#[test]
+fn generated_attitude_law_equals_the_hand_transcription() {
+    let g = attitude_gains();
+    let a = Aerosonde::default();
+    let d = generated::attitude_design(&g, &a);
+    let mut rng = Rng(21);
+    for _ in 0..200 {
+        let euler = [rng.f(3.0), rng.f(1.2), rng.f(6.0)];
+        let omega = [rng.f(2.0), rng.f(2.0), rng.f(2.0)];
+        let mut th_hat = [0.0; 6];
+        for t in th_hat.iter_mut() {
+            *t = rng.f(20.0);
+        }
+        let (ed, edd, eddd) = (
+            [rng.f(3.0), rng.f(1.0), rng.f(6.0)],
+            [rng.f(2.0), rng.f(2.0), rng.f(2.0)],
+            [rng.f(5.0), rng.f(5.0), rng.f(5.0)],
+        );
+        let va = 15.0 + 30.0 * rng.f(1.0).abs();
+        let hand = laws::attitude(
+            &g,
+            &AttitudeIn {
+                euler,
+                omega,
+                theta_hat: &th_hat,
+                euler_d: ed,
+                euler_d_dot: edd,
+                euler_d_ddot: eddd,
+                b: a.control_matrix(va),
+            },
+        )
+        .expect("B invertible");
+        let h = aerosonde::matvec(&g.inertia, &omega);
+        let y = [euler[0], euler[1], euler[2], h[0], h[1], h[2]];
+        let qs = 0.5 * a.rho * va * va * a.s;
+        let r = [
+            ed[0], ed[1], ed[2], edd[0], edd[1], edd[2], eddd[0], eddd[1], eddd[2], qs,
+        ];
+        let (u, w, m) = generated::attitude_step(&d, &y, &th_hat, &r);
+        for i in 0..3 {
+            close(u[i], hand.delta[i], "delta_f");
+            close(m[i], hand.moment_est[i], "moment estimate");
+        }
+        for (wi, hi) in w.iter().zip(&hand.theta_hat_dot) {
+            close(*wi, *hi, "update law (45)");
+        }
+    }
+}
+
+/// Generated ż (the derivation's off-manifold dynamics) against (46).
+#[test]
+fn generated_attitude_zdot_is_46_at_random_points() {
+    let g = attitude_gains();
+    let d = generated::attitude_design(&g, &Aerosonde::default());
+    let mut rng = Rng(23);
+    for _ in 0..200 {
+        let omega = [rng.f(2.0), rng.f(2.0), rng.f(2.0)];
+        let h = aerosonde::matvec(&g.inertia, &omega);
+        let x = [rng.f(3.0), rng.f(1.2), rng.f(6.0), h[0], h[1], h[2]];
+        let mut theta = [0.0; 6];
+        let mut z = [0.0; 6];
+        for i in 0..6 {
+            theta[i] = rng.f(20.0);
+            z[i] = rng.f(5.0);
+        }
+        let u = [rng.f(0.4), rng.f(0.4), rng.f(0.4)];
+        let mut r = [0.0; 10];
+        for v in r.iter_mut() {
+            *v = rng.f(2.0);
+        }
+        r[9] = 300.0 + 100.0 * rng.f(1.0);
+        let zd = d.off_manifold(&x, &theta, &z, &u, &[], &r);
+        let formula = laws::attitude_zdot(&g, omega, &z);
+        for i in 0..6 {
+            close(zd[i], formula[i], "zdot (46)");
+        }
+    }
+}
+
+#[test]
+fn generated_airspeed_laws_equal_the_hand_transcription_and_50() {
+    let cub = FlightLoop::new(FlightPlan::paper(), AirspeedVariant::Cubic).air;
+    let lin = FlightLoop::new(FlightPlan::paper(), AirspeedVariant::Linear).air;
+    let mut rng = Rng(29);
+    for g in [cub, lin] {
+        for _ in 0..200 {
+            let nu = [20.0 + 25.0 * rng.f(1.0).abs(), rng.f(5.0), rng.f(5.0)];
+            let om = [rng.f(1.0), rng.f(1.0), rng.f(1.0)];
+            let (ph, th) = (rng.f(3.0), rng.f(0.6));
+            let f_hat = [rng.f(50.0), rng.f(50.0), rng.f(100.0)];
+            let (vd, vdd) = (26.0 + 16.0 * rng.f(1.0).abs(), rng.f(3.0));
+            let hand = laws::airspeed(&g, nu, om, ph, th, &f_hat, vd, vdd);
+            let r = [om[0], om[1], om[2], ph, th, vd, vdd];
+            let (t, w, fe) = generated::airspeed_step(g.variant, &g, &nu, &f_hat, &r);
+            close(t, hand.thrust, "thrust T_x");
+            for i in 0..3 {
+                close(w[i], hand.f_hat_dot[i], "F_hat dot");
+                close(fe[i], hand.f_est[i], "F_est");
+            }
+            let z = [rng.f(20.0), rng.f(20.0), rng.f(20.0)];
+            let theta = [rng.f(50.0), rng.f(50.0), rng.f(100.0)];
+            let zd = match g.variant {
+                AirspeedVariant::Cubic => {
+                    generated::airspeed_cubic(&g).off_manifold(&nu, &theta, &z, &[t], &[], &r)
+                }
+                AirspeedVariant::Linear => {
+                    generated::airspeed_linear(&g).off_manifold(&nu, &theta, &z, &[t], &[], &r)
+                }
+            };
+            let formula = laws::airspeed_zdot(&g, nu, &z);
+            for i in 0..3 {
+                close(zd[i], formula[i], "zdot (50)");
+            }
+        }
+    }
+}
+
+#[test]
+fn generated_guidance_laws_equal_the_hand_transcription() {
+    let gg = guidance_laws::GuidanceGains::default();
+    let plan = FlightPlan::paper();
+    let mut rng = Rng(31);
+    for s in &plan.sectors {
+        for _ in 0..50 {
+            let p = s.segment.point_at(rng.f(1.0).abs());
+            let pos = [p[0] + rng.f(80.0), p[1] + rng.f(80.0)];
+            let h = 60.0 + rng.f(40.0);
+            let hand = guidance_laws::lambda_gamma(&gg, &s.segment, s.hd, pos, h);
+            let y = [pos[0], pos[1], h];
+            let gen = match s.segment {
+                Segment::Line { p0, chi, .. } => {
+                    let [a, b, c] = guidance_laws::line_coefficients(p0, chi);
+                    generated::line_lambda_gamma(gg.kp, gg.kh, &y, &[a, b, c, s.hd, 40.0, 40.0])
+                }
+                Segment::Arc {
+                    center,
+                    radius,
+                    dir,
+                    ..
+                } => generated::arc_lambda_gamma(
+                    gg.kp,
+                    gg.kh,
+                    &y,
+                    &[center[0], center[1], radius, dir, s.hd, 40.0, 40.0],
+                ),
+            };
+            close(
+                iandi_designs::flight::plan::wrap(gen[0] - hand[0]),
+                0.0,
+                "lambda",
+            );
+            close(gen[1], hand[1], "gamma");
+        }
+    }
+}
+
+/// The composed loop gives the same flight with the generated laws as with the
+/// hand transcription (turn sector).
+#[test]
+fn closed_loop_with_generated_laws_matches_the_hand_laws() {
+    let plan = FlightPlan::paper_sectors(2..3).unwrap();
+    let mut hand = FlightLoop::new(plan.clone(), AirspeedVariant::Cubic);
+    hand.laws = LawSource::Hand;
+    let gen = FlightLoop::new(plan, AirspeedVariant::Cubic);
+    assert_eq!(gen.laws, LawSource::Generated);
+    let (a, b) = (
+        sim::fly(hand, 20.0, 1e-8, 0.5).unwrap().recording,
+        sim::fly(gen, 20.0, 1e-8, 0.5).unwrap().recording,
+    );
+    for ch in ["pn", "pe", "h", "phi", "va", "m_est_l", "f_est_x"] {
+        let (x, y) = (a.channel(ch).unwrap(), b.channel(ch).unwrap());
+        let d = x
+            .iter()
+            .zip(y)
+            .map(|(p, q)| (p - q).abs())
+            .fold(0.0f64, f64::max);
+        assert!(
+            d < 1e-5 * (1.0 + x.iter().fold(0.0f64, |m, v| m.max(v.abs()))),
+            "{ch}: {d}"
+        );
+    }
+}
+
+fn derivation_text(d: &iandi_runtime::Derivation) -> String {
+    let mut s = format!("design: {}\ninvariance: {}\n", d.design, d.invariance);
+    for l in d.laws {
+        if l.name.starts_with("dbeta_dy") || l.name.starts_with("w_closed") {
+            continue;
+        }
+        s += &format!("{} = {}\n", l.name, l.text);
+    }
+    s
+}
+
+#[test]
+fn derivation_snapshots() {
+    insta::assert_snapshot!("attitude", derivation_text(Attitude::derivation()));
+    insta::assert_snapshot!(
+        "airspeed_cubic",
+        derivation_text(AirspeedCubic::derivation())
+    );
+    insta::assert_snapshot!(
+        "airspeed_linear",
+        derivation_text(AirspeedLinear::derivation())
+    );
+    insta::assert_snapshot!("line_guidance", derivation_text(LineGuidance::derivation()));
+    insta::assert_snapshot!("arc_guidance", derivation_text(ArcGuidance::derivation()));
+}
+
+/// The derivations read as the paper's (46) and (50).
+#[test]
+fn derivation_texts_read_as_the_paper() {
+    let compact = |s: &str| s.replace(' ', "");
+    let att = Attitude::derivation();
+    assert_eq!(
+        compact(att.get("zdot[0]").unwrap().text),
+        "-g1*h_0*z_1-g1*z_0"
+    );
+    assert_eq!(
+        compact(att.get("zdot[1]").unwrap().text),
+        "-g1*h_0*z_0-g1*h_0^2*z_1"
+    );
+    assert_eq!(compact(att.get("beta[1]").unwrap().text), "g1*h_0^2/2");
+    let cub = AirspeedCubic::derivation();
+    assert_eq!(
+        compact(cub.get("zdot[0]").unwrap().text),
+        "-3*g1*nu_0^2*z_0/m"
+    );
+    assert_eq!(
+        compact(cub.get("e_remainder[0]").unwrap().text),
+        "-nu_0*z_0-nu_1*z_1-nu_2*z_2"
+    );
+    let lin = AirspeedLinear::derivation();
+    assert_eq!(compact(lin.get("zdot[2]").unwrap().text), "-g3*z_2/m");
+    for d in generated::derivations() {
+        assert!(
+            d.invariance.starts_with("symbolic"),
+            "{}: {}",
+            d.design,
+            d.invariance
+        );
+    }
+}

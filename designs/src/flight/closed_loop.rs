@@ -13,9 +13,13 @@
 //! aerodynamic coefficients or the plant's moments and forces.
 
 use super::aerosonde::{air_data, ix, Command, Plant, N_PLANT};
-use super::guidance_laws::{guidance, CommandFilter, GuidanceGains, GuidanceIn, GuidanceOut};
+use super::generated;
+use super::guidance_laws::{
+    guidance_with, lambda_gamma, line_coefficients, speeds, CommandFilter, GuidanceGains,
+    GuidanceIn, GuidanceOut,
+};
 use super::laws::{airspeed, attitude, AirspeedGains, AirspeedVariant, AttitudeGains, AttitudeIn};
-use super::plan::{wrap, FlightPlan, Progress, Sector};
+use super::plan::{wrap, FlightPlan, Progress, Sector, Segment};
 use core::f64::consts::PI;
 
 /// Closed-loop state dimension.
@@ -96,22 +100,6 @@ pub struct FlightLoop {
     pub sample_period: f64,
     /// Which law implementation runs.
     pub laws: LawSource,
-    /// Generated-law hook: attitude (set by `super::sim` when `laws = Generated`).
-    pub generated: Option<GeneratedLaws>,
-}
-
-/// Generated attitude law: `(y = [φ,θ,ψ,h1,h2,h3], ϑ̂, r = [φd;φ̇d;φ̈d; q̄S]) -> (δ, ϑ̂̇, moment_est)`.
-pub type AttitudeFn = fn(&[f64; 6], &[f64; 6], &[f64; 10]) -> ([f64; 3], [f64; 6], [f64; 3]);
-/// Generated airspeed law: `(ν, F̂, r = [p,q,r,φ,θ,Vd,V̇d]) -> (T, F̂̇, F_est)`.
-pub type AirspeedFn = fn(&[f64; 3], &[f64; 3], &[f64; 7]) -> (f64, [f64; 3], [f64; 3]);
-
-/// Function pointers to the generated laws (keeps this file free of macro code).
-#[derive(Clone, Copy, Debug)]
-pub struct GeneratedLaws {
-    /// Attitude.
-    pub attitude: AttitudeFn,
-    /// Airspeed.
-    pub airspeed: AirspeedFn,
 }
 
 impl FlightLoop {
@@ -161,8 +149,7 @@ impl FlightLoop {
             plan,
             progress: Progress::new(),
             sample_period: 0.02,
-            laws: LawSource::Hand,
-            generated: None,
+            laws: LawSource::Generated,
         }
     }
 
@@ -216,21 +203,49 @@ impl FlightLoop {
         let omega = [x[ix::P], x[ix::Q], x[ix::R]];
         let ad = air_data(nu[0], nu[1], nu[2]);
         let sector = *self.sector();
-        let g = guidance(
-            &self.guid,
-            &sector.segment,
-            sector.roll,
-            sector.hd,
-            &GuidanceIn {
-                pos: [x[ix::PN], x[ix::PE]],
-                h: -x[ix::PD],
-                nu,
-                phi: euler[0],
-                theta: euler[1],
-                psi: euler[2],
-                alpha: ad.alpha,
-            },
-        );
+        let gin = GuidanceIn {
+            pos: [x[ix::PN], x[ix::PE]],
+            h: -x[ix::PD],
+            nu,
+            phi: euler[0],
+            theta: euler[1],
+            psi: euler[2],
+            alpha: ad.alpha,
+        };
+        let lg = match self.laws {
+            LawSource::Hand => lambda_gamma(&self.guid, &sector.segment, sector.hd, gin.pos, gin.h),
+            LawSource::Generated => {
+                let (v1, v2) = speeds(&gin);
+                let y = [gin.pos[0], gin.pos[1], gin.h];
+                let (kp, kh) = (self.guid.kp, self.guid.kh);
+                match sector.segment {
+                    Segment::Line { p0, chi, .. } => {
+                        let [a, b, c] = line_coefficients(p0, chi);
+                        generated::line_lambda_gamma(kp, kh, &y, &[a, b, c, sector.hd, v1, v2])
+                    }
+                    Segment::Arc {
+                        center,
+                        radius,
+                        dir,
+                        ..
+                    } => generated::arc_lambda_gamma(
+                        kp,
+                        kh,
+                        &y,
+                        &[
+                            center[0],
+                            center[1],
+                            radius,
+                            dir.signum(),
+                            sector.hd,
+                            v1,
+                            v2,
+                        ],
+                    ),
+                }
+            }
+        };
+        let g = guidance_with(&self.guid, &sector.segment, sector.roll, &gin, lg);
         // Filters: the ψ command is unwrapped next to the filter state.
         let fs = |k: usize| [x[I_FILT + 2 * k], x[I_FILT + 2 * k + 1]];
         let psi_c = fs(2)[0] + wrap(g.psi - fs(2)[0]);
@@ -253,16 +268,23 @@ impl FlightLoop {
         let theta_hat: [f64; 6] = x[I_THETA..I_THETA + 6].try_into().unwrap_or([0.0; 6]);
         let f_hat: [f64; 3] = x[I_F..I_F + 3].try_into().unwrap_or([0.0; 3]);
         let bmat = self.plant.airframe.control_matrix(ad.va.max(1.0));
-        let (delta, thd, m_est) = match (self.laws, self.generated) {
-            (LawSource::Generated, Some(gen)) => {
+        let (delta, thd, m_est) = match self.laws {
+            LawSource::Generated => {
                 let h = super::aerosonde::matvec(&self.att.inertia, &omega);
                 let y = [euler[0], euler[1], euler[2], h[0], h[1], h[2]];
+                let a = &self.plant.airframe;
+                let qs = 0.5 * a.rho * ad.va.max(1.0).powi(2) * a.s;
                 let r = [
-                    ed[0], ed[1], ed[2], edd[0], edd[1], edd[2], eddd[0], eddd[1], eddd[2], ad.va,
+                    ed[0], ed[1], ed[2], edd[0], edd[1], edd[2], eddd[0], eddd[1], eddd[2], qs,
                 ];
-                (gen.attitude)(&y, &theta_hat, &r)
+                generated::attitude_step(
+                    &generated::attitude_design(&self.att, a),
+                    &y,
+                    &theta_hat,
+                    &r,
+                )
             }
-            _ => match attitude(
+            LawSource::Hand => match attitude(
                 &self.att,
                 &AttitudeIn {
                     euler,
@@ -278,14 +300,14 @@ impl FlightLoop {
                 None => ([0.0; 3], [0.0; 6], [0.0; 3]),
             },
         };
-        let (thrust, fhd, f_est) = match (self.laws, self.generated) {
-            (LawSource::Generated, Some(gen)) => {
+        let (thrust, fhd, f_est) = match self.laws {
+            LawSource::Generated => {
                 let r = [
                     omega[0], omega[1], omega[2], euler[0], euler[1], vdo[0], vdo[1],
                 ];
-                (gen.airspeed)(&nu, &f_hat, &r)
+                generated::airspeed_step(self.air.variant, &self.air, &nu, &f_hat, &r)
             }
-            _ => {
+            LawSource::Hand => {
                 let o = airspeed(
                     &self.air, nu, omega, euler[0], euler[1], &f_hat, vdo[0], vdo[1],
                 );

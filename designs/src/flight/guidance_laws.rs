@@ -79,28 +79,35 @@ pub struct GuidanceOut {
     pub psi_rate: f64,
 }
 
-/// Path following (51)–(58).
-pub fn guidance(
-    g: &GuidanceGains,
-    seg: &Segment,
-    roll: Roll,
-    hd: f64,
-    m: &GuidanceIn,
-) -> GuidanceOut {
+/// Line parameters `(a, b, c)` of (57) for a line segment, travelled along `(b, −a)`.
+pub fn line_coefficients(p0: [f64; 2], chi: f64) -> [f64; 3] {
+    let a = -chi.sin();
+    let b = chi.cos();
+    [a, b, -(a * p0[0] + b * p0[1])]
+}
+
+/// `V1` of (52) and `V2` of (56) from measured signals.
+pub fn speeds(m: &GuidanceIn) -> (f64, f64) {
     let [u, v, w] = m.nu;
     let (sp, cp) = m.phi.sin_cos();
     let a1 = v * sp + w * cp;
     let b1 = v * cp - w * sp;
     let v1 = (u * u + a1 * a1).sqrt();
-    let (x, y) = (m.pos[0], m.pos[1]);
-    // λ: the paper's λ_s = −atan(a/b) − atan(k_p e_s) and λ_c = −atan((x−a)/(y−b)) ∓ ...,
-    // with atan2 choosing the branch for the direction of travel.
-    let (lambda, turn) = match *seg {
+    let gamma = m.theta - (a1 / u).atan();
+    (v1, ((v1 * gamma.cos()).powi(2) + b1 * b1).sqrt())
+}
+
+/// The paper's laws for λ (λ_s of (57) on lines, λ_c of (58) on arcs) and
+/// γ = −atan(k_h(h − h_d)), hand-transcribed: `[λ, γ]`. atan2 chooses the branch
+/// (direction of travel) that the paper writes as the "+π" variant; on arcs the
+/// gain `k_p/(2c)` multiplies e_c.
+pub fn lambda_gamma(g: &GuidanceGains, seg: &Segment, hd: f64, pos: [f64; 2], h: f64) -> [f64; 2] {
+    let (x, y) = (pos[0], pos[1]);
+    let lambda = match *seg {
         Segment::Line { p0, chi, .. } => {
-            let a = -chi.sin();
-            let b = chi.cos();
-            let es = a * (x - p0[0]) + b * (y - p0[1]);
-            ((-a).atan2(b) - (g.kp * es).atan(), None)
+            let [a, b, c] = line_coefficients(p0, chi);
+            let es = a * x + b * y + c;
+            (-a).atan2(b) - (g.kp * es).atan()
         }
         Segment::Arc {
             center,
@@ -111,15 +118,48 @@ pub fn guidance(
             let dx = x - center[0];
             let dy = y - center[1];
             let ec = dx * dx + dy * dy - radius * radius;
-            let eta = dy.atan2(dx);
-            let s = dir.signum();
             let kc = g.kp / (2.0 * radius);
-            (eta + s * (FRAC_PI_2 + (kc * ec).atan()), Some((radius, s)))
+            dy.atan2(dx) + dir.signum() * (FRAC_PI_2 + (kc * ec).atan())
         }
+    };
+    [lambda, -(g.kh * (h - hd)).atan()]
+}
+
+/// Path following (51)–(58) with the hand-transcribed λ, γ laws.
+pub fn guidance(
+    g: &GuidanceGains,
+    seg: &Segment,
+    roll: Roll,
+    hd: f64,
+    m: &GuidanceIn,
+) -> GuidanceOut {
+    let lg = lambda_gamma(g, seg, hd, m.pos, m.h);
+    guidance_with(g, seg, roll, m, lg)
+}
+
+/// Path following given the laws' `[λ, γ]` (hand-written or generated): adds the
+/// climb-rate limit on γ, θ from (52), ψ from (56), the roll program (coordinated
+/// turn, bank-to-turn correction, inverted flight) and the yaw-rate feed-forward.
+pub fn guidance_with(
+    g: &GuidanceGains,
+    seg: &Segment,
+    roll: Roll,
+    m: &GuidanceIn,
+    lg: [f64; 2],
+) -> GuidanceOut {
+    let [u, v, w] = m.nu;
+    let (sp, cp) = m.phi.sin_cos();
+    let a1 = v * sp + w * cp;
+    let b1 = v * cp - w * sp;
+    let v1 = (u * u + a1 * a1).sqrt();
+    let lambda = lg[0];
+    let turn = match *seg {
+        Segment::Line { .. } => None,
+        Segment::Arc { radius, dir, .. } => Some((radius, dir.signum())),
     };
     // Altitude hold with the climb-rate limit.
     let gmax = (g.max_climb_rate / v1.max(1.0)).clamp(0.0, 1.0).asin();
-    let gamma = (-(g.kh * (m.h - hd)).atan()).clamp(-gmax, gmax);
+    let gamma = lg[1].clamp(-gmax, gmax);
     let theta = gamma + (a1 / u).atan();
     let v2 = ((v1 * gamma.cos()).powi(2) + b1 * b1).sqrt();
     // Measured course λ from (56) (with the measured γ of (52)).

@@ -18,7 +18,11 @@
 //! (±20°); command filters (ω_n, ζ) = (3.5, 1) roll, (2, 1) pitch, (2.5, 1) yaw, (0.6, 1) airspeed.
 
 pub mod aerosonde;
+pub mod airspeed;
+pub mod attitude;
 pub mod closed_loop;
+pub mod generated;
+pub mod guidance;
 pub mod guidance_laws;
 pub mod laws;
 pub mod plan;
@@ -158,7 +162,7 @@ impl Example for Flight {
         "Adaptive flight control of a 6-DOF UAV along a flight plan (section 6)"
     }
     fn derivations(&self) -> Vec<&'static Derivation> {
-        Vec::new()
+        generated::derivations()
     }
     fn scenarios(&self) -> Vec<ScenarioInfo> {
         scenarios()
