@@ -334,7 +334,8 @@ fn num_tokens(n: Num) -> (TokenStream, bool) {
 
 fn atomic(e: &IrExpr) -> bool {
     match e {
-        IrExpr::Lit(n) => num_tokens(*n).1,
+        IrExpr::Lit(Num::Float(f)) => *f >= 0.0 && f.is_finite() || f.is_nan(),
+        IrExpr::Lit(Num::Rat(r)) => !r.is_negative(),
         IrExpr::Sym(_) | IrExpr::Tmp(_) => true,
         IrExpr::Powi(..) | IrExpr::Sqrt(_) | IrExpr::Powf(..) => true,
         IrExpr::Call(f, _) => !matches!(f, Func::Sign | Func::Ite(_)),
@@ -432,8 +433,12 @@ fn top(e: &IrExpr, sym: &dyn Fn(&str) -> TokenStream) -> TokenStream {
             quote!(#b.powf(#x))
         }
         IrExpr::Call(f, args) => {
-            let a: Vec<TokenStream> = args.iter().map(|x| operand(x, sym)).collect();
             let t: Vec<TokenStream> = args.iter().map(|x| top(x, sym)).collect();
+            let a: Vec<TokenStream> = args
+                .iter()
+                .zip(&t)
+                .map(|(x, tx)| if atomic(x) { tx.clone() } else { quote!((#tx)) })
+                .collect();
             match f {
                 Func::Abs => {
                     let x = &a[0];
