@@ -14,6 +14,7 @@ from __future__ import annotations
 import argparse
 import datetime
 import json
+import math
 import os
 import platform
 import statistics
@@ -349,10 +350,11 @@ def c_cmd(info, pts, params, n, mode, exe_key="exe"):
     return [str(info[exe_key]), str(ptsf), str(len(pts)), str(pts.shape[1]), str(pts.shape[1]), str(parf), str(n), "{reps}", mode]
 
 
-def run_interleaved(cmds, rounds, seed=0):
-    """Run every command once per round (one warm-up + one timed repetition per process),
-    in a fresh random order each round, so that load from other processes on this shared
-    machine hits all contenders alike.  Returns key -> stats (+ the per-round samples)."""
+def run_interleaved(cmds, rounds, seed=0, best_of=1):
+    """Run every command once per round (one warm-up + `best_of` timed repetitions per process,
+    the round's sample being the fastest of them), in a fresh random order each round, so that
+    load from other processes on this shared machine hits all contenders alike.  Best-of-K short
+    repetitions discards the ones the scheduler preempted.  Returns key -> stats (+ samples)."""
     rng = np.random.default_rng(seed)
     keys = list(cmds)
     samples = {k: [] for k in keys}
@@ -360,10 +362,10 @@ def run_interleaved(cmds, rounds, seed=0):
     for _ in range(rounds):
         for idx in rng.permutation(len(keys)):
             k = keys[idx]
-            cmd = [c.replace("{reps}", "1") for c in cmds[k]]
+            cmd = [c.replace("{reps}", str(best_of)) for c in cmds[k]]
             r = subprocess.run(cmd, capture_output=True, text=True, check=True)
             res = json.loads(r.stdout)
-            samples[k].extend(res["ns_per_eval"])
+            samples[k].append(min(res["ns_per_eval"]))
             checks[k] = res["checksum"]
     out = {}
     for k in keys:
@@ -371,13 +373,14 @@ def run_interleaved(cmds, rounds, seed=0):
         st["samples"] = samples[k]
         st["checksum"] = checks[k]
         st["N_per_rep"] = int(cmds[k][-3])
+        st["best_of"] = best_of
         st["command"] = " ".join(str(c).replace(str(HERE) + "/", "") for c in cmds[k]).replace("{reps}", "REPS")
         out[k] = st
     return out
 
 
 def time_python_call(f, x, number, repeat):
-    t = timeit.repeat(lambda: f(x), number=number, repeat=repeat)
+    t = timeit.repeat(lambda: f(x), number=number, repeat=repeat, timer=time.thread_time)  # CPU time: robust to load
     return stats([1e9 * ti / number for ti in t])
 
 
@@ -416,15 +419,17 @@ def integrate_runs(wr_ad_const, wr_sympy_const, reps_cvodes, reps_scipy, sim_exe
         integ = ca.integrator("I", "cvodes", {"x": X, "ode": fn(X)}, 0.0, 10.0, opts)
         integs[label] = integ
         r = integ(x0=x0)
-        times = []
+        times, cpus = [], []
         for _ in range(reps_cvodes):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.thread_time()
             r = integ(x0=x0)
             times.append(time.perf_counter() - t0)
+            cpus.append(time.thread_time() - c0)
         xf = np.array(r["xf"]).ravel()
         st = integ.stats()
         out[label] = {
             "wall_s": stats(times),
+            "cpu_s": stats(cpus),
             "final_state": xf.tolist(),
             **err(xf),
             "options": {k: v for k, v in opts.items()},
@@ -449,16 +454,18 @@ def integrate_runs(wr_ad_const, wr_sympy_const, reps_cvodes, reps_scipy, sim_exe
         opts = {"reltol": 1e-8, "abstol": 1e-10, "max_num_steps": 1000000, **jo}
         integ = ca.integrator("I", "cvodes", {"x": Xm, "ode": fj(Xm)}, 0.0, 10.0, opts)
         r = integ(x0=x0)
-        times = []
+        times, cpus = [], []
         for _ in range(reps_cvodes):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.thread_time()
             r = integ(x0=x0)
             times.append(time.perf_counter() - t0)
+            cpus.append(time.thread_time() - c0)
     finally:
         os.chdir(cwd)
     xf = np.array(r["xf"]).ravel()
     out["cvodes_bdf_newton_jit_rhs"] = {
         "wall_s": stats(times),
+        "cpu_s": stats(cpus),
         "final_state": xf.tolist(),
         **err(xf),
         "options": {"reltol": 1e-8, "abstol": 1e-10, "jit": "gcc " + " ".join(CFLAGS)},
@@ -481,15 +488,18 @@ def integrate_runs(wr_ad_const, wr_sympy_const, reps_cvodes, reps_scipy, sim_exe
             for i in rng.permutation(len(names)):
                 k = names[i]
                 if k == "rust_hand_dopri5":
-                    last = sim(1, 1e-8, 1e-10)
-                    samples[k].append(last["wall_s"][0])
+                    last = sim(3, 1e-8, 1e-10)
+                    samples[k].append(min(last["wall_s"]))
                 else:
                     cwd = os.getcwd()
                     os.chdir(BUILD)
                     try:
-                        t0 = time.perf_counter()
-                        integs[k](x0=x0)
-                        samples[k].append(time.perf_counter() - t0)
+                        best = math.inf
+                        for _ in range(3):
+                            t0 = time.perf_counter()
+                            integs[k](x0=x0)
+                            best = min(best, time.perf_counter() - t0)
+                        samples[k].append(best)
                     finally:
                         os.chdir(cwd)
         xf = np.array(last["final_state"])
@@ -513,7 +523,8 @@ def integrate_runs(wr_ad_const, wr_sympy_const, reps_cvodes, reps_scipy, sim_exe
             )
         out["rust_hand_dopri5"] = {
             "what": "bench/handwritten WingRockHand::closed_loop_rhs on iandi_runtime::Dopri5::new(1e-8, 1e-10); "
-            "timed inside the Rust process (Instant), one warm-up run per process",
+            "timed inside the Rust process (Instant), one warm-up run per process; per round best of 3 runs, "
+            "likewise for the paired cvodes samples",
             "wall_s": stats(samples["rust_hand_dopri5"]),
             "final_state": xf.tolist(),
             **err(xf),
@@ -558,14 +569,16 @@ def integrate_runs(wr_ad_const, wr_sympy_const, reps_cvodes, reps_scipy, sim_exe
 
     # SciPy solve_ivp RK45 with the hand-written scalar NumPy rhs.
     for label, method in [("scipy_rk45", "RK45"), ("scipy_dop853", "DOP853")]:
-        times = []
+        times, cpus = [], []
         for _ in range(reps_scipy):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.thread_time()
             sol = solve_ivp(hand, (0, 10), x0, method=method, rtol=1e-8, atol=1e-10)
             times.append(time.perf_counter() - t0)
+            cpus.append(time.thread_time() - c0)
         xf = sol.y[:, -1]
         out[label] = {
             "wall_s": stats(times),
+            "cpu_s": stats(cpus),
             "final_state": xf.tolist(),
             **err(xf),
             "options": {"method": method, "rtol": 1e-8, "atol": 1e-10, "rhs": "numpy_hand"},
@@ -584,7 +597,7 @@ def main():
     ap.add_argument("--check-points", type=int, default=128, help="a power of two")
     args = ap.parse_args()
     BUILD.mkdir(exist_ok=True)
-    reps_c, n_c = (3, 200_000) if args.quick else (21, 2_000_000)
+    reps_c, n_c, best_of = (3, 100_000, 3) if args.quick else (21, 200_000, 10)
     reps_cv, reps_sp = (3, 2) if args.quick else (25, 7)
 
     result = {"machine": machine(), "notes": []}
@@ -648,14 +661,17 @@ def main():
                 cmds[("rust", flav, system, mode)] = rust_cmd(exe, system, time_pts[pts_key], n_c, mode)
     load0 = os.getloadavg()
     t_stage = time.perf_counter()
-    timed = run_interleaved(cmds, reps_c, seed=11)
+    timed = run_interleaved(cmds, reps_c, seed=11, best_of=best_of)
     result["native_timing_stage"] = {
         "rounds": reps_c,
         "contenders": len(cmds),
         "wall_s": time.perf_counter() - t_stage,
         "loadavg_before": load0,
         "loadavg_after": os.getloadavg(),
-        "protocol": "each round runs every contender once (warm-up + 1 timed repetition of N evals), in a random order",
+        "best_of": best_of,
+        "N_per_rep": n_c,
+        "protocol": "each round runs every contender once in a fresh process (warm-up + best_of timed repetitions of "
+        "N evals; the round's sample is the fastest), contenders in a random order per round",
     }
     result["generated_c"] = {}
     for system, c in compiled.items():

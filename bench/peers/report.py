@@ -66,7 +66,9 @@ def render(r):
         w(f"| {system} closed-loop rhs, one evaluation | CasADi generated C, {what}: {fmt_ns(ns)} ns | ≤ 0.8× | {PENDING} | {PENDING} |")
     w(f"| wing rock 10 s, rtol 1e-8 | CasADi cvodes (`{cv}`): {ir[cv]['wall_s']['median'] * 1e3:.3f} ms, final-state error "
       f"{ir[cv]['max_abs_err']:.1e} | ≤ 0.1× | {PENDING} | {PENDING} |")
-    w(f"| wing rock 10 s, rtol 1e-8 | SciPy RK45: {ir['scipy_rk45']['wall_s']['median'] * 1e3:.1f} ms, final-state error "
+    sp_cpu = ir["scipy_rk45"].get("cpu_s", ir["scipy_rk45"]["wall_s"])["median"]
+    w(f"| wing rock 10 s, rtol 1e-8 | SciPy RK45: {ir['scipy_rk45']['wall_s']['median'] * 1e3:.1f} ms wall, "
+      f"{sp_cpu * 1e3:.1f} ms CPU, final-state error "
       f"{ir['scipy_rk45']['max_abs_err']:.1e} | ≤ 1/300× at equal error | {PENDING} | {PENDING} |")
     if ir.get("rust_hand_dopri5"):
         rh = ir["rust_hand_dopri5"]
@@ -75,8 +77,8 @@ def render(r):
         w(f"Context, *not* iandi-generated code: the hand-written Rust closed loop (`bench/handwritten`) on "
           f"`iandi_runtime::Dopri5` (rtol 1e-8, atol 1e-10) runs the 10 s wing rock in "
           f"{rh['wall_s']['median'] * 1e3:.3f} ms (final-state error {rh['max_abs_err']:.1e}, {rh['rhs_evals']} rhs evals): "
-          f"{pr['median']:.3f}× `{cv}` (paired per round) and 1/{ir['scipy_rk45']['wall_s']['median'] / rh['wall_s']['median']:.0f} "
-          f"of SciPy RK45's time at a similar error ({ir['scipy_rk45']['max_abs_err']:.1e}).")
+          f"{pr['median']:.3f}× `{cv}` (paired per round) and 1/{sp_cpu / rh['wall_s']['median']:.0f} "
+          f"of SciPy RK45's CPU time at a similar error ({ir['scipy_rk45']['max_abs_err']:.1e}).")
     w("")
     w("### Same right-hand side before timing")
     w("")
@@ -116,12 +118,15 @@ def render(r):
       "through a volatile function pointer.")
     if st:
         w("")
+        bo = st.get("best_of", 1)
         w(f"All native contenders (this table and the hand-written Rust below, {st['contenders']} in all) were run in "
-          f"{st['rounds']} interleaved rounds: each round runs every contender once (a warm-up and one timed repetition "
-          f"of N evaluations, in a fresh process), in a random order, so load from other processes hits all alike "
-          f"(load average {st['loadavg_before'][0]:.2f} before, {st['loadavg_after'][0]:.2f} after; {st['wall_s']:.0f} s).")
+          f"{st['rounds']} interleaved rounds: each round runs every contender once in a fresh process — a warm-up, then "
+          f"{bo} timed repetition(s) of N evaluations, the round's sample being the fastest (short repetitions, so that "
+          f"the ones the scheduler preempted are discarded) — in a random order, so load from other processes hits all "
+          f"alike (load average {st['loadavg_before'][0]:.2f} before, {st['loadavg_after'][0]:.2f} after; {st['wall_s']:.0f} s). "
+          f"Median and spread are over the rounds.")
     w("")
-    w("| loop | CasADi graph | SX instr. | C lines | mode | N × reps | median ns | spread ns |")
+    w("| loop | CasADi graph | SX instr. | C lines | mode | N × best-of × rounds | median ns | spread ns |")
     w("|---|---|---|---|---|---|---|---|")
     for system, rows in r["generated_c"].items():
         for key, row in rows.items():
@@ -130,7 +135,7 @@ def render(r):
                     continue
                 s = row[mode]
                 w(f"| {system} | `{key}` | {row['n_instructions']} | {row['c_lines']} | {mode} | "
-                  f"{s['N_per_rep']:.0e} × {s['n']} | **{fmt_ns(s['median'])}** | {spread(s)} |")
+                  f"{s['N_per_rep']:.0e} × {s.get('best_of', 1)} × {s['n']} | **{fmt_ns(s['median'])}** | {spread(s)} |")
     w("")
     w("Example command (from `bench/peers/`, after `run.sh` has built it): "
       f"`{r['generated_c']['wing_rock']['casadi_ad_const']['direct']['command']}`")
@@ -167,7 +172,8 @@ def render(r):
     w("### Closed-loop rhs evaluation from Python")
     w("")
     best = {s: min(row[m]["median"] for row in rows.values() for m in ("direct", "indirect")) for s, rows in r["generated_c"].items()}
-    w("ns per call (`timeit`, 7 repeats). Ratio: this ÷ fastest CasADi generated C above.")
+    w("ns per call (`timeit` with the thread's CPU clock, so descheduled time does not count; 7 repeats). "
+      "Ratio: this ÷ fastest CasADi generated C above.")
     w("")
     w("| loop | peer | median ns | spread ns | ÷ CasADi C |")
     w("|---|---|---|---|---|")
@@ -181,10 +187,11 @@ def render(r):
     w(f"x(0) = (0.4, 0, 0), θ̂(0) = 0, t ∈ [0, 10]. Error: max over the 8 states of |x_final − x_ref|, against "
       f"{ref['method']} ({ref['nfev']} rhs evals; a second tight run, DOP853 rtol 1e-12, differs from it by "
       f"{ref['cross_check_dop853_1e-12_max_abs_diff']:.1e}). Wall time per run from Python (`time.perf_counter`; "
-      "for cvodes this includes ~20 µs of Python call overhead).")
+      "for cvodes this includes ~20 µs of Python call overhead) and the thread's CPU time (`time.thread_time`, "
+      "which excludes time the scheduler gave to other processes).")
     w("")
-    w("| peer | tolerances | runs | median ms | spread ms | final-state error | steps / rhs evals |")
-    w("|---|---|---|---|---|---|---|")
+    w("| peer | tolerances | runs | median ms (wall) | spread ms (wall) | median ms (CPU) | final-state error | steps / rhs evals |")
+    w("|---|---|---|---|---|---|---|---|")
     labels = {
         "cvodes_bdf_newton_default": "CasADi cvodes (BDF, Newton; default), rhs `casadi_ad_const` in CasADi's VM",
         "cvodes_bdf_newton_default_sympy_sx": "CasADi cvodes (default), rhs `sympy_sx_const`",
@@ -199,16 +206,18 @@ def render(r):
         o = row["options"]
         tol = f"rtol {o.get('reltol', o.get('rtol'))}, atol {o.get('abstol', o.get('atol'))}"
         work = f"{row['nsteps']} steps" if "nsteps" in row else (f"{row['nfev']} evals" if "nfev" in row else "—")
-        w(f"| {label} | {tol} | {s['n']} | **{s['median'] * 1e3:.3f}** | {spread(s, 1e3, lambda x: f'{x:.3f}')} | "
+        cpu = f"{row['cpu_s']['median'] * 1e3:.3f}" if "cpu_s" in row else "—"
+        w(f"| {label} | {tol} | {s['n']} | **{s['median'] * 1e3:.3f}** | {spread(s, 1e3, lambda x: f'{x:.3f}')} | {cpu} | "
           f"{row['max_abs_err']:.1e} | {work} |")
     rh = ir.get("rust_hand_dopri5")
     if rh:
         s = rh["wall_s"]
         w(f"| hand-written Rust rhs on `iandi_runtime::Dopri5` (not generated code; timed in-process) | rtol 1e-08, atol 1e-10 | "
-          f"{s['n']} | **{s['median'] * 1e3:.3f}** | {spread(s, 1e3, lambda x: f'{x:.3f}')} | {rh['max_abs_err']:.1e} | "
+          f"{s['n']} | **{s['median'] * 1e3:.3f}** | {spread(s, 1e3, lambda x: f'{x:.3f}')} | — | {rh['max_abs_err']:.1e} | "
           f"{rh['steps']} steps, {rh['rhs_evals']} evals |")
         w("")
-        w("Hand-written Rust on the runtime's Dopri5 against cvodes, paired per round (ratio Rust ÷ cvodes, median "
+        w("Hand-written Rust on the runtime's Dopri5 against cvodes, paired per round (each round: best of 3 runs of each, "
+          "in a random order; ratio Rust ÷ cvodes, median "
           "[q1–q3]): " + "; ".join(f"`{k}` **{v['median']:.3f}×** [{v['q1']:.3f}–{v['q3']:.3f}]" for k, v in rh["paired_ratio"].items())
           + f". The literal-transcription rhs: {rh['literal_rhs_wall_s']['median'] * 1e3:.3f} ms. Command (from `bench/peers/`): "
           f"`{rh['command']}`.")
