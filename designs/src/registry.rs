@@ -94,5 +94,11 @@ pub trait Example: Sync {
 
 /// All examples, in paper order.
 pub fn examples() -> Vec<&'static dyn Example> {
-    vec![]
+    vec![
+        &crate::example1::Example1Example,
+        &crate::wing_rock::WingRockExample,
+        &crate::visual_servo::example::VisualServoExample,
+        &crate::boost::BoostExample,
+        &crate::flight::Flight,
+    ]
 }
