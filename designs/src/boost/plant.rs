@@ -27,7 +27,13 @@ pub struct Circuit {
 }
 
 /// The paper's converter: `C = 94 µF`, `L = 1.36 mH`, `R = 120 Ω`, `E = 10 V`.
-pub const PAPER: Circuit = Circuit { l: 1.36e-3, c: 94e-6, r: 120.0, e: 10.0, r_l: 0.0 };
+pub const PAPER: Circuit = Circuit {
+    l: 1.36e-3,
+    c: 94e-6,
+    r: 120.0,
+    e: 10.0,
+    r_l: 0.0,
+};
 
 /// PWM switching frequency (Hz).
 pub const F_PWM: f64 = 20e3;
@@ -37,7 +43,10 @@ impl Circuit {
     #[inline(always)]
     pub fn averaged(&self, s: &[f64; 2], u: f64) -> [f64; 2] {
         let (x, y) = (s[0], s[1]);
-        [(-u * y + self.e - self.r_l * x) / self.l, (-y / self.r + u * x) / self.c]
+        [
+            (-u * y + self.e - self.r_l * x) / self.l,
+            (-y / self.r + u * x) / self.c,
+        ]
     }
 
     /// Switched circuit with the transistor closed (`on = true`: the inductor
@@ -81,7 +90,11 @@ pub struct Step {
 impl Step {
     /// A constant signal.
     pub const fn constant(v: f64) -> Self {
-        Self { before: v, after: v, at: f64::INFINITY }
+        Self {
+            before: v,
+            after: v,
+            at: f64::INFINITY,
+        }
     }
     /// Value at time `t`.
     #[inline(always)]

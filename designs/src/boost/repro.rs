@@ -4,11 +4,13 @@
 use std::path::Path;
 use std::time::Instant;
 
-use iandi_runtime::{Derivation, Design, Figure, Line, Recording, SimError, Style};
+use iandi_runtime::{Derivation, Figure, Line, Recording, SimError, Style};
 
 use super::sim::{self, tail_mean, Controller, Experiment};
 use super::Boost;
-use crate::registry::{Claim, Example, ExampleError, FigureOut, Reproduction, RunOptions, ScenarioInfo};
+use crate::registry::{
+    Claim, Example, ExampleError, FigureOut, Reproduction, RunOptions, ScenarioInfo,
+};
 
 const NAME: &str = "boost";
 
@@ -24,14 +26,32 @@ pub const DT_AVERAGED: f64 = 1e-5;
 pub struct BoostExample;
 
 const SCENARIOS: [(&str, &str); 8] = [
-    ("input-step", "Fig. 6: E 10 -> 7 V at 0.02 s, switched circuit at 20 kHz, controller sampled per period"),
-    ("input-step-averaged", "Fig. 6 on the averaged model (32), continuous controller"),
-    ("reference-step", "Fig. 7: y* 15 -> 25 V at 0.01 s, switched circuit"),
+    (
+        "input-step",
+        "Fig. 6: E 10 -> 7 V at 0.02 s, switched circuit at 20 kHz, controller sampled per period",
+    ),
+    (
+        "input-step-averaged",
+        "Fig. 6 on the averaged model (32), continuous controller",
+    ),
+    (
+        "reference-step",
+        "Fig. 7: y* 15 -> 25 V at 0.01 s, switched circuit",
+    ),
     ("reference-step-averaged", "Fig. 7 on the averaged model"),
-    ("load-step", "Fig. 8: R 120 -> 60 Ohm at 0.01 s (controller keeps R = 120), switched circuit"),
+    (
+        "load-step",
+        "Fig. 8: R 120 -> 60 Ohm at 0.01 s (controller keeps R = 120), switched circuit",
+    ),
     ("load-step-averaged", "Fig. 8 on the averaged model"),
-    ("parasitic", "Fig. 6 with r_L = 0.5 Ohm in series with the inductor, switched circuit"),
-    ("parasitic-averaged", "Fig. 6 with r_L = 0.5 Ohm, averaged model"),
+    (
+        "parasitic",
+        "Fig. 6 with r_L = 0.5 Ohm in series with the inductor, switched circuit",
+    ),
+    (
+        "parasitic-averaged",
+        "Fig. 6 with r_L = 0.5 Ohm, averaged model",
+    ),
 ];
 
 fn experiment(scenario: &str) -> Option<(Experiment, bool)> {
@@ -70,7 +90,10 @@ impl Example for BoostExample {
         vec![Boost::derivation()]
     }
     fn scenarios(&self) -> Vec<ScenarioInfo> {
-        SCENARIOS.iter().map(|&(name, description)| ScenarioInfo { name, description }).collect()
+        SCENARIOS
+            .iter()
+            .map(|&(name, description)| ScenarioInfo { name, description })
+            .collect()
     }
     fn simulate(&self, scenario: &str, opts: &RunOptions) -> Result<Recording, SimError> {
         let (mut exp, averaged) = experiment(scenario).ok_or_else(|| SimError::InvalidInput {
@@ -90,7 +113,10 @@ impl Example for BoostExample {
 
 /// The matrix of (37), `ż = A(u) z`, in the design's estimate order `[E, il]`.
 pub fn matrix_37(d: &Boost, u: f64) -> [[f64; 2]; 2] {
-    [[0.0, -d.lambda1 * u / d.C], [1.0 / d.L, -d.lambda2 * u / d.C]]
+    [
+        [0.0, -d.lambda1 * u / d.C],
+        [1.0 / d.L, -d.lambda2 * u / d.C],
+    ]
 }
 
 /// Eigenvalues of a real 2×2 matrix as `(re, im)` pairs.
@@ -125,7 +151,9 @@ pub fn zdot_check(d: &Boost) -> Result<f64, SimError> {
                 let g = d.off_manifold(&x, &theta, &z, &[u], &[], &[15.0]);
                 let a = matrix_37(d, u);
                 let f = [a[0][0] * ze + a[0][1] * zi, a[1][0] * ze + a[1][1] * zi];
-                dev = dev.max((g[lay.e] - f[0]).abs()).max((g[lay.il] - f[1]).abs());
+                dev = dev
+                    .max((g[lay.e] - f[0]).abs())
+                    .max((g[lay.il] - f[1]).abs());
                 scale = scale.max(f[0].abs()).max(f[1].abs());
             }
         }
@@ -134,7 +162,8 @@ pub fn zdot_check(d: &Boost) -> Result<f64, SimError> {
 }
 
 fn ch<'a>(r: &'a Recording, n: &str) -> Result<&'a [f64], ExampleError> {
-    r.channel(n).ok_or_else(|| format!("missing channel {n}").into())
+    r.channel(n)
+        .ok_or_else(|| format!("missing channel {n}").into())
 }
 
 fn figure(title: &str, sw: &Recording, av: &Recording) -> Result<Figure, ExampleError> {
@@ -145,9 +174,19 @@ fn figure(title: &str, sw: &Recording, av: &Recording) -> Result<Figure, Example
     let grey = Style::rgb(90, 90, 90).line(Line::Dotted).width(2);
     Ok(Figure::new(title)
         .panel("current [A]", |p| {
-            p.series_styled("x (switched)", ts, ch(sw, "x").unwrap_or(&[]), Style::rgb(170, 170, 170).width(1))
-                .series_styled("x (averaged)", ta, ch(av, "x").unwrap_or(&[]), dash(2))
-                .series_styled("x_hat (switched, sampled)", ts, ch(sw, "x_hat").unwrap_or(&[]), s1)
+            p.series_styled(
+                "x (switched)",
+                ts,
+                ch(sw, "x").unwrap_or(&[]),
+                Style::rgb(170, 170, 170).width(1),
+            )
+            .series_styled("x (averaged)", ta, ch(av, "x").unwrap_or(&[]), dash(2))
+            .series_styled(
+                "x_hat (switched, sampled)",
+                ts,
+                ch(sw, "x_hat").unwrap_or(&[]),
+                s1,
+            )
         })
         .panel("voltage y [V]", |p| {
             p.series_styled("y (switched)", ts, ch(sw, "y").unwrap_or(&[]), s0)
@@ -155,13 +194,23 @@ fn figure(title: &str, sw: &Recording, av: &Recording) -> Result<Figure, Example
                 .series_styled("y*", ta, ch(av, "ys").unwrap_or(&[]), grey)
         })
         .panel("duty u", |p| {
-            p.series_styled("u (switched, held per period)", ts, ch(sw, "u").unwrap_or(&[]), s0)
-                .series_styled("u (averaged)", ta, ch(av, "u").unwrap_or(&[]), dash(2))
+            p.series_styled(
+                "u (switched, held per period)",
+                ts,
+                ch(sw, "u").unwrap_or(&[]),
+                s0,
+            )
+            .series_styled("u (averaged)", ta, ch(av, "u").unwrap_or(&[]), dash(2))
         })
         .panel("input voltage [V]", |p| {
             p.series_styled("E", ta, ch(av, "E").unwrap_or(&[]), grey)
                 .series_styled("E_hat (switched)", ts, ch(sw, "E_hat").unwrap_or(&[]), s1)
-                .series_styled("E_hat (averaged)", ta, ch(av, "E_hat").unwrap_or(&[]), dash(2))
+                .series_styled(
+                    "E_hat (averaged)",
+                    ta,
+                    ch(av, "E_hat").unwrap_or(&[]),
+                    dash(2),
+                )
         }))
 }
 
@@ -170,12 +219,34 @@ pub fn reproduce(out_dir: &Path) -> Result<Reproduction, ExampleError> {
     let ctrl = Controller::paper()?;
     let mut figures = Vec::new();
     let mut claims = Vec::new();
-    let mut claim = |c: &str, m: String, pass: bool| claims.push(Claim { example: NAME, claim: c.into(), measured: m, pass });
+    let mut claim = |c: &str, m: String, pass: bool| {
+        claims.push(Claim {
+            example: NAME,
+            claim: c.into(),
+            measured: m,
+            pass,
+        })
+    };
 
     let exps = [
-        ("Fig. 6", "input voltage step E 10 -> 7 V at 0.02 s", "boost_fig6.png", Experiment::input_voltage_step()),
-        ("Fig. 7", "reference step y* 15 -> 25 V at 0.01 s", "boost_fig7.png", Experiment::reference_step()),
-        ("Fig. 8", "load step R 120 -> 60 Ohm at 0.01 s, controller R = 120 Ohm", "boost_fig8.png", Experiment::load_step()),
+        (
+            "Fig. 6",
+            "input voltage step E 10 -> 7 V at 0.02 s",
+            "boost_fig6.png",
+            Experiment::input_voltage_step(),
+        ),
+        (
+            "Fig. 7",
+            "reference step y* 15 -> 25 V at 0.01 s",
+            "boost_fig7.png",
+            Experiment::reference_step(),
+        ),
+        (
+            "Fig. 8",
+            "load step R 120 -> 60 Ohm at 0.01 s, controller R = 120 Ohm",
+            "boost_fig8.png",
+            Experiment::load_step(),
+        ),
     ];
     let mut static_errors = Vec::new();
     let mut timing = String::new();
@@ -191,7 +262,13 @@ pub fn reproduce(out_dir: &Path) -> Result<Reproduction, ExampleError> {
             path,
             caption: format!("{fig}: {what}; switched circuit at 20 kHz (solid, current ripple grey) and averaged model (dashed): x and x_hat, y and y*, u, E and E_hat"),
         });
-        timing += &format!("{fig}: {} PWM periods ({} in discontinuous conduction), {} steps, {:.1} ms; ", stats.periods, stats.dcm_periods, stats.steps, 1e3 * wall);
+        timing += &format!(
+            "{fig}: {} PWM periods ({} in discontinuous conduction), {} steps, {:.1} ms; ",
+            stats.periods,
+            stats.dcm_periods,
+            stats.steps,
+            1e3 * wall
+        );
         // Static error at the end of a longer run (0.4 s: the slow mode of the
         // loop has a time constant of about 25 ms).
         let long = Experiment { t_end: 0.4, ..exp };
@@ -203,7 +280,10 @@ pub fn reproduce(out_dir: &Path) -> Result<Reproduction, ExampleError> {
         let e_mean = tail_mean(&sw, "y", 0.01).unwrap_or(f64::NAN) - ys;
         static_errors.push((fig, e_sw, e_av, e_mean, sw, av, long));
     }
-    let worst = static_errors.iter().map(|s| s.1.abs().max(s.2.abs())).fold(0.0, f64::max);
+    let worst = static_errors
+        .iter()
+        .map(|s| s.1.abs().max(s.2.abs()))
+        .fold(0.0, f64::max);
     claim(
         "y -> y* with zero static error (Figs. 6-8, including the load mismatch R = 60 vs R_hat = 120 Ohm)",
         format!(
@@ -217,10 +297,14 @@ pub fn reproduce(out_dir: &Path) -> Result<Reproduction, ExampleError> {
     let mut worst_est = 0.0f64;
     for s in &static_errors[..2] {
         let (av, sw) = (&s.5, &s.4);
-        let de = tail_mean(av, "E_hat", 0.01).unwrap_or(f64::NAN) - tail_mean(av, "E", 0.01).unwrap_or(f64::NAN);
-        let dx = tail_mean(av, "x_hat", 0.01).unwrap_or(f64::NAN) - tail_mean(av, "x", 0.01).unwrap_or(f64::NAN);
-        let de_sw = tail_mean(sw, "E_hat", 0.01).unwrap_or(f64::NAN) - tail_mean(sw, "E", 0.01).unwrap_or(f64::NAN);
-        let dx_sw = tail_mean(sw, "x_hat", 0.01).unwrap_or(f64::NAN) - tail_mean(sw, "x", 0.01).unwrap_or(f64::NAN);
+        let de = tail_mean(av, "E_hat", 0.01).unwrap_or(f64::NAN)
+            - tail_mean(av, "E", 0.01).unwrap_or(f64::NAN);
+        let dx = tail_mean(av, "x_hat", 0.01).unwrap_or(f64::NAN)
+            - tail_mean(av, "x", 0.01).unwrap_or(f64::NAN);
+        let de_sw = tail_mean(sw, "E_hat", 0.01).unwrap_or(f64::NAN)
+            - tail_mean(sw, "E", 0.01).unwrap_or(f64::NAN);
+        let dx_sw = tail_mean(sw, "x_hat", 0.01).unwrap_or(f64::NAN)
+            - tail_mean(sw, "x", 0.01).unwrap_or(f64::NAN);
         worst_est = worst_est.max(de.abs()).max(dx.abs());
         est += &format!("{}: averaged E_hat - E {de:.1e} V, x_hat - x {dx:.1e} A (switched: {de_sw:.1e} V, {dx_sw:.1e} A); ", s.0);
     }
@@ -234,10 +318,16 @@ pub fn reproduce(out_dir: &Path) -> Result<Reproduction, ExampleError> {
         let s = &static_errors[2];
         let av = &s.5;
         let de = tail_mean(av, "E_hat", 0.01).unwrap_or(f64::NAN) - 10.0;
-        let xr = tail_mean(av, "x_hat", 0.01).unwrap_or(f64::NAN) / tail_mean(av, "x", 0.01).unwrap_or(f64::NAN);
+        let xr = tail_mean(av, "x_hat", 0.01).unwrap_or(f64::NAN)
+            / tail_mean(av, "x", 0.01).unwrap_or(f64::NAN);
         let t = ch(av, "t")?;
         let y = ch(av, "y")?;
-        let dev = t.iter().zip(y).filter(|(t, _)| **t >= 0.01).map(|(_, y)| (y - 15.0).abs()).fold(0.0, f64::max);
+        let dev = t
+            .iter()
+            .zip(y)
+            .filter(|(t, _)| **t >= 0.01)
+            .map(|(_, y)| (y - 15.0).abs())
+            .fold(0.0, f64::max);
         claim(
             "load step with R_hat = 120 Ohm: the estimate of E is not affected significantly and y is almost insensitive",
             format!("averaged: E_hat - E = {de:.1e} V at 0.4 s, x_hat/x = {xr:.3} (= R/R_hat), max abs(y - y*) after the step {dev:.3} V"),
@@ -250,7 +340,12 @@ pub fn reproduce(out_dir: &Path) -> Result<Reproduction, ExampleError> {
         let (sw, av) = (&s.4, &s.5);
         let ov = |r: &Recording| -> f64 {
             let (t, y) = (r.channel("t").unwrap_or(&[]), r.channel("y").unwrap_or(&[]));
-            let peak = t.iter().zip(y).filter(|(t, _)| **t >= 0.01).map(|(_, y)| *y).fold(f64::NEG_INFINITY, f64::max);
+            let peak = t
+                .iter()
+                .zip(y)
+                .filter(|(t, _)| **t >= 0.01)
+                .map(|(_, y)| *y)
+                .fold(f64::NEG_INFINITY, f64::max);
             100.0 * (peak - 25.0) / 10.0
         };
         let (o_sw, o_av) = (ov(sw), ov(av));
@@ -261,7 +356,10 @@ pub fn reproduce(out_dir: &Path) -> Result<Reproduction, ExampleError> {
         );
     }
     // Parasitic resistance: integral action.
-    let par = Experiment { t_end: 0.4, ..Experiment::input_voltage_step().with_parasitic(R_L) };
+    let par = Experiment {
+        t_end: 0.4,
+        ..Experiment::input_voltage_step().with_parasitic(R_L)
+    };
     let av = sim::averaged(&ctrl, &par, DT_AVERAGED)?;
     let (sw, _) = sim::switched(&ctrl, &par)?;
     let ey = tail_mean(&av, "y", 0.01).unwrap_or(f64::NAN) - 15.0;

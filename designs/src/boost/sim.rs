@@ -22,8 +22,7 @@
 //! tolerance (measured ≈ 2.7·rtol A), and the next sample instant clamps it.
 
 use iandi_runtime::{
-    simulate, simulate_dense, Design, Dopri5, Hybrid, OdeSystem, Output, Periodic, Recording,
-    SimError,
+    simulate, simulate_dense, Dopri5, Hybrid, OdeSystem, Output, Periodic, Recording, SimError,
 };
 
 use super::plant::{Circuit, Step, F_PWM, PAPER};
@@ -55,7 +54,11 @@ impl Experiment {
     pub fn input_voltage_step() -> Self {
         Self {
             circuit: PAPER,
-            e: Step { before: 10.0, after: 7.0, at: 0.02 },
+            e: Step {
+                before: 10.0,
+                after: 7.0,
+                at: 0.02,
+            },
             r: Step::constant(120.0),
             ys: Step::constant(15.0),
             t_end: 0.15,
@@ -65,11 +68,27 @@ impl Experiment {
     }
     /// Fig. 7: `y*` 15 → 25 V at 0.01 s, `E = 10 V`.
     pub fn reference_step() -> Self {
-        Self { e: Step::constant(10.0), ys: Step { before: 15.0, after: 25.0, at: 0.01 }, ..Self::input_voltage_step() }
+        Self {
+            e: Step::constant(10.0),
+            ys: Step {
+                before: 15.0,
+                after: 25.0,
+                at: 0.01,
+            },
+            ..Self::input_voltage_step()
+        }
     }
     /// Fig. 8: load `R` 120 → 60 Ω at 0.01 s (the controller keeps `R̂ = 120 Ω`).
     pub fn load_step() -> Self {
-        Self { e: Step::constant(10.0), r: Step { before: 120.0, after: 60.0, at: 0.01 }, ..Self::input_voltage_step() }
+        Self {
+            e: Step::constant(10.0),
+            r: Step {
+                before: 120.0,
+                after: 60.0,
+                at: 0.01,
+            },
+            ..Self::input_voltage_step()
+        }
     }
     /// With a parasitic inductor resistance `r_L` the design model does not have.
     pub fn with_parasitic(mut self, r_l: f64) -> Self {
@@ -78,13 +97,35 @@ impl Experiment {
     }
     /// The circuit at time `t` (steps applied).
     pub fn circuit_at(&self, t: f64) -> Circuit {
-        Circuit { e: self.e.at_time(t), r: self.r.at_time(t), ..self.circuit }
+        Circuit {
+            e: self.e.at_time(t),
+            r: self.r.at_time(t),
+            ..self.circuit
+        }
     }
     fn validate(&self) -> Result<(), SimError> {
-        let ok = self.t_end.is_finite() && self.t_end > 0.0 && self.t_pre.is_finite() && self.t_pre >= 0.0;
-        let pos = [self.circuit.l, self.circuit.c, self.e.before, self.e.after, self.r.before, self.r.after, self.ys.before, self.ys.after];
-        if !ok || pos.iter().any(|v| !(v.is_finite() && *v > 0.0)) || self.circuit.r_l.is_nan() || self.circuit.r_l < 0.0 {
-            return Err(SimError::InvalidInput { message: format!("invalid boost experiment {self:?}") });
+        let ok = self.t_end.is_finite()
+            && self.t_end > 0.0
+            && self.t_pre.is_finite()
+            && self.t_pre >= 0.0;
+        let pos = [
+            self.circuit.l,
+            self.circuit.c,
+            self.e.before,
+            self.e.after,
+            self.r.before,
+            self.r.after,
+            self.ys.before,
+            self.ys.after,
+        ];
+        if !ok
+            || pos.iter().any(|v| !(v.is_finite() && *v > 0.0))
+            || self.circuit.r_l.is_nan()
+            || self.circuit.r_l < 0.0
+        {
+            return Err(SimError::InvalidInput {
+                message: format!("invalid boost experiment {self:?}"),
+            });
         }
         Ok(())
     }
@@ -104,19 +145,24 @@ pub struct Layout {
 }
 
 fn index(names: &[&str], n: &str) -> Result<usize, SimError> {
-    names.iter().position(|s| *s == n).ok_or_else(|| SimError::InvalidInput {
-        message: format!("generated Boost has no `{n}` among {names:?}"),
-    })
+    names
+        .iter()
+        .position(|s| *s == n)
+        .ok_or_else(|| SimError::InvalidInput {
+            message: format!("generated Boost has no `{n}` among {names:?}"),
+        })
 }
 
 impl Layout {
-    /// Reads the layout from the generated name tables.
+    /// Reads the layout from the generated name tables (the estimate of `E`
+    /// is the one that is not `il`: the macro may rename `E`).
     pub fn of_design() -> Result<Self, SimError> {
+        let il = index(&Boost::ESTIMATE_NAMES, "il")?;
         Ok(Self {
             y: index(&Boost::STATE_NAMES, "y")?,
             il_state: index(&Boost::STATE_NAMES, "il")?,
-            e: index(&Boost::ESTIMATE_NAMES, "E")?,
-            il: index(&Boost::ESTIMATE_NAMES, "il")?,
+            e: 1 - il,
+            il,
         })
     }
     /// Design-order state from `[x, y]`.
@@ -147,7 +193,10 @@ pub struct Controller {
 impl Controller {
     /// The paper's design (defaults).
     pub fn paper() -> Result<Self, SimError> {
-        Ok(Self { design: Boost::default(), layout: Layout::of_design()? })
+        Ok(Self {
+            design: Boost::default(),
+            layout: Layout::of_design()?,
+        })
     }
     /// `u = sat(Ê/y*, ε, 1)`.
     #[inline(always)]
@@ -191,7 +240,13 @@ pub struct AveragedLoop {
 impl AveragedLoop {
     /// The loop at the start of `exp`.
     pub fn new(ctrl: Controller, exp: Experiment) -> Self {
-        Self { ctrl, exp, circuit: exp.circuit_at(f64::NEG_INFINITY), ys: exp.ys.before, events: [exp.e.at, exp.r.at, exp.ys.at] }
+        Self {
+            ctrl,
+            exp,
+            circuit: exp.circuit_at(f64::NEG_INFINITY),
+            ys: exp.ys.before,
+            events: [exp.e.at, exp.r.at, exp.ys.at],
+        }
     }
     /// Current reference.
     pub fn reference(&self) -> f64 {
@@ -217,7 +272,11 @@ impl OdeSystem for AveragedLoop {
 
 impl Hybrid for AveragedLoop {
     fn next_event(&self, _t: f64) -> Option<f64> {
-        self.events.iter().copied().filter(|t| t.is_finite()).reduce(f64::min)
+        self.events
+            .iter()
+            .copied()
+            .filter(|t| t.is_finite())
+            .reduce(f64::min)
     }
     fn on_event(&mut self, t: f64, _x: &mut [f64; 4]) {
         for e in self.events.iter_mut() {
@@ -344,13 +403,19 @@ impl Hybrid for SwitchedLoop {
             self.u = u;
             self.y_k = y;
             self.on = u < 1.0;
-            self.off_at = if self.on { t + (1.0 - u) * period } else { f64::INFINITY };
+            self.off_at = if self.on {
+                t + (1.0 - u) * period
+            } else {
+                f64::INFINITY
+            };
         }
     }
 }
 
 fn rec_err(e: iandi_runtime::RecordError) -> SimError {
-    SimError::InvalidInput { message: e.to_string() }
+    SimError::InvalidInput {
+        message: e.to_string(),
+    }
 }
 
 /// Channel names of every boost recording.
@@ -361,7 +426,9 @@ fn rec_err(e: iandi_runtime::RecordError) -> SimError {
 /// the sampled `y_k`, as the controller computes them), `ys` reference, `R` true
 /// load, `y_k` output as the controller last sampled it (= `y` when averaged),
 /// `switch` 1 while the transistor is closed (averaged: the duty `1 − u`).
-pub const CHANNELS: [&str; 11] = ["t", "x", "y", "u", "E", "E_hat", "x_hat", "ys", "R", "y_k", "switch"];
+pub const CHANNELS: [&str; 11] = [
+    "t", "x", "y", "u", "E", "E_hat", "x_hat", "ys", "R", "y_k", "switch",
+];
 
 /// The averaged plant from the equilibrium at the initial parameters with exact
 /// estimates; output every `dt`.
@@ -377,16 +444,25 @@ pub fn averaged(ctrl: &Controller, exp: &Experiment, dt: f64) -> Result<Recordin
     let method = Dopri5::new(exp.rtol, exp.rtol * 1e-2);
     let x0 = [ss[0], ss[1], th0[0], th0[1]];
     let mut err = None;
-    simulate_dense(&mut sys, 0.0, x0, exp.t_end, &method, Output::Every(dt), |sys, t, s| {
-        let th = [s[2], s[3]];
-        let ys = sys.reference();
-        let u = sys.ctrl.control(s[1], &th, ys);
-        let (e_hat, x_hat) = sys.ctrl.estimates(s[1], &th, ys);
-        let c = sys.circuit();
-        if let Err(e) = rec.push(&[t, s[0], s[1], u, c.e, e_hat, x_hat, ys, c.r, s[1], 1.0 - u]) {
-            err.get_or_insert(e);
-        }
-    })?;
+    simulate_dense(
+        &mut sys,
+        0.0,
+        x0,
+        exp.t_end,
+        &method,
+        Output::Every(dt),
+        |sys, t, s| {
+            let th = [s[2], s[3]];
+            let ys = sys.reference();
+            let u = sys.ctrl.control(s[1], &th, ys);
+            let (e_hat, x_hat) = sys.ctrl.estimates(s[1], &th, ys);
+            let c = sys.circuit();
+            if let Err(e) = rec.push(&[t, s[0], s[1], u, c.e, e_hat, x_hat, ys, c.r, s[1], 1.0 - u])
+            {
+                err.get_or_insert(e);
+            }
+        },
+    )?;
     match err {
         Some(e) => Err(rec_err(e)),
         None => Ok(rec),
@@ -430,14 +506,30 @@ pub fn switched(ctrl: &Controller, exp: &Experiment) -> Result<(Recording, Switc
         let (e_hat, x_hat) = sys.ctrl.estimates(y_k, &th, ys);
         let c = sys.circuit();
         let sw = if sys.switch_on() { 1.0 } else { 0.0 };
-        if let Err(e) = rec.push(&[t, s[0], s[1], sys.duty(), c.e, e_hat, x_hat, ys, c.r, y_k, sw]) {
+        if let Err(e) = rec.push(&[
+            t,
+            s[0],
+            s[1],
+            sys.duty(),
+            c.e,
+            e_hat,
+            x_hat,
+            ys,
+            c.r,
+            y_k,
+            sw,
+        ]) {
             err.get_or_insert(e);
         }
     })?;
     if let Some(e) = err {
         return Err(rec_err(e));
     }
-    let stats = SwitchStats { periods: sys.samples(), dcm_periods: sys.dcm_periods(), steps: sol.stats.accepted };
+    let stats = SwitchStats {
+        periods: sys.samples(),
+        dcm_periods: sys.dcm_periods(),
+        steps: sol.stats.accepted,
+    };
     Ok((rec, stats))
 }
 

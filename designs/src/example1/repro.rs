@@ -3,11 +3,13 @@
 
 use std::path::Path;
 
-use iandi_runtime::{Derivation, Design, Figure, Line, Recording, SimError, Style};
+use iandi_runtime::{Derivation, Figure, Line, Recording, SimError, Style};
 
 use super::sim::{self, predicted_z, Scenario};
 use super::Example1;
-use crate::registry::{Claim, Example, ExampleError, FigureOut, Reproduction, RunOptions, ScenarioInfo};
+use crate::registry::{
+    Claim, Example, ExampleError, FigureOut, Reproduction, RunOptions, ScenarioInfo,
+};
 
 const NAME: &str = "example1";
 
@@ -31,7 +33,10 @@ impl Example for Example1Example {
         vec![Example1::derivation()]
     }
     fn scenarios(&self) -> Vec<ScenarioInfo> {
-        SCENARIOS.iter().map(|&(name, description)| ScenarioInfo { name, description }).collect()
+        SCENARIOS
+            .iter()
+            .map(|&(name, description)| ScenarioInfo { name, description })
+            .collect()
     }
     fn simulate(&self, scenario: &str, opts: &RunOptions) -> Result<Recording, SimError> {
         if scenario != "compare" {
@@ -40,7 +45,11 @@ impl Example for Example1Example {
             });
         }
         let d = Scenario::default();
-        let s = Scenario { t_end: opts.t_end.unwrap_or(d.t_end), rtol: opts.rtol.unwrap_or(d.rtol), ..d };
+        let s = Scenario {
+            t_end: opts.t_end.unwrap_or(d.t_end),
+            rtol: opts.rtol.unwrap_or(d.rtol),
+            ..d
+        };
         sim::compare(&Example1::default(), &s)
     }
     fn reproduce(&self, out_dir: &Path) -> Result<Reproduction, ExampleError> {
@@ -55,7 +64,7 @@ impl Example for Example1Example {
 pub fn law_check() -> (f64, f64) {
     let (mut dw, mut sw, mut dz, mut sz) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
     for (k, gamma) in [(1.0, 1.0), (2.5, 0.3), (0.7, 4.0)] {
-        let d = Example1 { k, gamma, ..Example1::default() };
+        let d = Example1 { k, gamma };
         for i in 0..=20 {
             let x = -2.0 + 0.2 * i as f64;
             for j in 0..=12 {
@@ -74,16 +83,22 @@ pub fn law_check() -> (f64, f64) {
             }
         }
     }
-    (dw / sw.max(f64::MIN_POSITIVE), dz / sz.max(f64::MIN_POSITIVE))
+    (
+        dw / sw.max(f64::MIN_POSITIVE),
+        dz / sz.max(f64::MIN_POSITIVE),
+    )
 }
 
 fn ch<'a>(r: &'a Recording, n: &str) -> Result<&'a [f64], ExampleError> {
-    r.channel(n).ok_or_else(|| format!("missing channel {n}").into())
+    r.channel(n)
+        .ok_or_else(|| format!("missing channel {n}").into())
 }
 
 /// Largest increase of `V = z²/2` between consecutive samples.
 pub fn max_v_increase(v: &[f64]) -> f64 {
-    v.windows(2).map(|w| w[1] - w[0]).fold(f64::NEG_INFINITY, f64::max)
+    v.windows(2)
+        .map(|w| w[1] - w[0])
+        .fold(f64::NEG_INFINITY, f64::max)
 }
 
 /// Reproduces the Example 1 figure and checks the claims of section 2.
@@ -92,7 +107,12 @@ pub fn reproduce(out_dir: &Path) -> Result<Reproduction, ExampleError> {
     let d = Example1::default();
     let rec = sim::compare(&d, &s)?;
     let t = ch(&rec, "t")?;
-    let (x, u, z, v) = (ch(&rec, "x")?, ch(&rec, "u")?, ch(&rec, "z")?, ch(&rec, "V")?);
+    let (x, u, z, v) = (
+        ch(&rec, "x")?,
+        ch(&rec, "u")?,
+        ch(&rec, "z")?,
+        ch(&rec, "V")?,
+    );
     let (cx, cu, ce) = (ch(&rec, "ce_x")?, ch(&rec, "ce_u")?, ch(&rec, "ce_err")?);
     let ii = Style::color(0).width(2);
     let cs = Style::color(1).line(Line::Dashed).width(2);
@@ -112,14 +132,24 @@ pub fn reproduce(out_dir: &Path) -> Result<Reproduction, ExampleError> {
     }];
 
     let mut claims = Vec::new();
-    let mut claim = |c: &str, m: String, pass: bool| claims.push(Claim { example: NAME, claim: c.into(), measured: m, pass });
+    let mut claim = |c: &str, m: String, pass: bool| {
+        claims.push(Claim {
+            example: NAME,
+            claim: c.into(),
+            measured: m,
+            pass,
+        })
+    };
     let (dw, dz) = law_check();
     claim(
         "generated update law w = gamma k x^3 (18) and zdot = -gamma x^4 z (20)",
         format!("max relative deviation on a 21 x 13 grid, 3 gain pairs: w {dw:.1e}, zdot {dz:.1e} (criterion 1e-14)"),
         dw < 1e-14 && dz < 1e-14,
     );
-    let (xf, cxf) = (x.last().copied().unwrap_or(f64::NAN).abs(), cx.last().copied().unwrap_or(f64::NAN).abs());
+    let (xf, cxf) = (
+        x.last().copied().unwrap_or(f64::NAN).abs(),
+        cx.last().copied().unwrap_or(f64::NAN).abs(),
+    );
     claim(
         "x -> 0 for both designs",
         format!("abs(x(10 s)): I&I {xf:.1e}, CE {cxf:.1e}; peaks {:.3}, {:.3} (criterion < 1e-3 at 10 s)", x.iter().fold(0.0f64, |m, v| m.max(v.abs())), cx.iter().fold(0.0f64, |m, v| m.max(v.abs()))),
@@ -134,7 +164,11 @@ pub fn reproduce(out_dir: &Path) -> Result<Reproduction, ExampleError> {
         dv <= 1e-9,
     );
     let zp = predicted_z(t, x, z[0], d.gamma);
-    let dzp = z.iter().zip(&zp).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    let dzp = z
+        .iter()
+        .zip(&zp)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
     claim(
         "the I&I estimation error is driven by zdot = -gamma x^4 z",
         format!(
@@ -144,7 +178,9 @@ pub fn reproduce(out_dir: &Path) -> Result<Reproduction, ExampleError> {
         dzp < 1e-5 * z[0].abs(),
     );
     let n = ce.len();
-    let half = rec.channel("t").map_or(0, |t| t.iter().position(|&t| t >= 5.0).unwrap_or(0));
+    let half = rec
+        .channel("t")
+        .map_or(0, |t| t.iter().position(|&t| t >= 5.0).unwrap_or(0));
     let drift = (ce[n - 1] - ce[half]).abs();
     claim(
         "the certainty-equivalence error only settles to a constant (not to zero)",

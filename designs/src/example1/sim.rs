@@ -8,7 +8,7 @@
 //! to work. The I&I error starts at `z(0) = θ̂(0) − θ + γ x(0)³/3 = −5/3`,
 //! the CE error at `θ̂(0) − θ = −2`.
 
-use iandi_runtime::{metrics, solve_dense, Design, Dopri5, OdeSystem, Output, Recording, SimError};
+use iandi_runtime::{metrics, solve_dense, Dopri5, OdeSystem, Output, Recording, SimError};
 
 use super::ce::CertaintyEquivalence;
 use super::Example1;
@@ -32,7 +32,14 @@ pub struct Scenario {
 
 impl Default for Scenario {
     fn default() -> Self {
-        Self { theta: 2.0, x0: 1.0, theta_hat0: 0.0, t_end: 10.0, rtol: 1e-10, dt: 1e-3 }
+        Self {
+            theta: 2.0,
+            x0: 1.0,
+            theta_hat0: 0.0,
+            t_end: 10.0,
+            rtol: 1e-10,
+            dt: 1e-3,
+        }
     }
 }
 
@@ -56,7 +63,10 @@ impl OdeSystem for IandILoop {
 fn check(s: &Scenario) -> Result<Dopri5, SimError> {
     if !(s.dt.is_finite() && s.dt > 0.0 && s.t_end.is_finite() && s.t_end > 0.0) {
         return Err(SimError::InvalidInput {
-            message: format!("need finite dt > 0 and t_end > 0, got dt = {}, t_end = {}", s.dt, s.t_end),
+            message: format!(
+                "need finite dt > 0 and t_end > 0, got dt = {}, t_end = {}",
+                s.dt, s.t_end
+            ),
         });
     }
     Ok(Dopri5::new(s.rtol, s.rtol * 1e-2))
@@ -67,31 +77,68 @@ fn check(s: &Scenario) -> Result<Dopri5, SimError> {
 /// `V = z²/2`; certainty equivalence `ce_x, ce_u, ce_theta_hat, ce_err` (`θ̂ − θ`).
 pub fn compare(design: &Example1, s: &Scenario) -> Result<Recording, SimError> {
     let method = check(s)?;
-    let ii = IandILoop { design: *design, theta: s.theta };
-    let ce = CertaintyEquivalence { k: design.k, gamma: design.gamma, theta: s.theta };
+    let ii = IandILoop {
+        design: *design,
+        theta: s.theta,
+    };
+    let ce = CertaintyEquivalence {
+        k: design.k,
+        gamma: design.gamma,
+        theta: s.theta,
+    };
     let n = (s.t_end / s.dt) as usize + 2;
     let mut cols: [Vec<f64>; 10] = Default::default();
     for c in cols.iter_mut() {
         c.reserve(n);
     }
-    solve_dense(&ii, 0.0, [s.x0, s.theta_hat0], s.t_end, &method, Output::Every(s.dt), |t, xc| {
-        let y = [xc[0]];
-        let th = [xc[1]];
-        let u = design.control(&y, &th, &[])[0];
-        let z = design.estimate(&y, &th, &[])[0] - s.theta;
-        for (c, v) in cols.iter_mut().zip([t, xc[0], u, xc[1], z, 0.5 * z * z]) {
-            c.push(v);
+    solve_dense(
+        &ii,
+        0.0,
+        [s.x0, s.theta_hat0],
+        s.t_end,
+        &method,
+        Output::Every(s.dt),
+        |t, xc| {
+            let y = [xc[0]];
+            let th = [xc[1]];
+            let u = design.control(&y, &th, &[])[0];
+            let z = design.estimate(&y, &th, &[])[0] - s.theta;
+            for (c, v) in cols.iter_mut().zip([t, xc[0], u, xc[1], z, 0.5 * z * z]) {
+                c.push(v);
+            }
+        },
+    )?;
+    solve_dense(
+        &ce,
+        0.0,
+        [s.x0, s.theta_hat0],
+        s.t_end,
+        &method,
+        Output::Every(s.dt),
+        |_t, xc| {
+            let vals = [xc[0], ce.control(xc[0], xc[1]), xc[1], xc[1] - s.theta];
+            for (c, v) in cols[6..].iter_mut().zip(vals) {
+                c.push(v);
+            }
+        },
+    )?;
+    let names = [
+        "t",
+        "x",
+        "u",
+        "theta_hat",
+        "z",
+        "V",
+        "ce_x",
+        "ce_u",
+        "ce_theta_hat",
+        "ce_err",
+    ];
+    Recording::from_columns(names.iter().map(|n| n.to_string()).zip(cols).collect()).map_err(|e| {
+        SimError::InvalidInput {
+            message: e.to_string(),
         }
-    })?;
-    solve_dense(&ce, 0.0, [s.x0, s.theta_hat0], s.t_end, &method, Output::Every(s.dt), |_t, xc| {
-        let vals = [xc[0], ce.control(xc[0], xc[1]), xc[1], xc[1] - s.theta];
-        for (c, v) in cols[6..].iter_mut().zip(vals) {
-            c.push(v);
-        }
-    })?;
-    let names = ["t", "x", "u", "theta_hat", "z", "V", "ce_x", "ce_u", "ce_theta_hat", "ce_err"];
-    Recording::from_columns(names.iter().map(|n| n.to_string()).zip(cols).collect())
-        .map_err(|e| SimError::InvalidInput { message: e.to_string() })
+    })
 }
 
 /// `z(t)` predicted by integrating `ż = −γ x⁴ z` along a recorded `x(t)`:

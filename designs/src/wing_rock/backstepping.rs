@@ -73,7 +73,13 @@ pub struct AdaptiveBackstepping {
 
 impl Default for AdaptiveBackstepping {
     fn default() -> Self {
-        Self { c1: 4.0, c2: 6.0, c3: 5.0, gamma: 1.0, tau: TAU }
+        Self {
+            c1: 4.0,
+            c2: 6.0,
+            c3: 5.0,
+            gamma: 1.0,
+            tau: TAU,
+        }
     }
 }
 
@@ -122,7 +128,10 @@ pub struct BacksteppingLoop {
 
 impl Default for BacksteppingLoop {
     fn default() -> Self {
-        Self { ctrl: AdaptiveBackstepping::default(), theta: THETA }
+        Self {
+            ctrl: AdaptiveBackstepping::default(),
+            theta: THETA,
+        }
     }
 }
 

@@ -35,7 +35,14 @@ pub struct FullInformation {
 
 impl Default for FullInformation {
     fn default() -> Self {
-        Self { k1: 25.0, k2: 10.0, lambda: 5.0, eps: 1e-4, tau: TAU, theta: THETA }
+        Self {
+            k1: 25.0,
+            k2: 10.0,
+            lambda: 5.0,
+            eps: 1e-4,
+            tau: TAU,
+            theta: THETA,
+        }
     }
 }
 

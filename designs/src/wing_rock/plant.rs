@@ -83,7 +83,10 @@ pub struct Uncontrolled {
 
 impl Default for Uncontrolled {
     fn default() -> Self {
-        Self { theta: THETA, tau: TAU }
+        Self {
+            theta: THETA,
+            tau: TAU,
+        }
     }
 }
 

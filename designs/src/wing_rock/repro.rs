@@ -4,7 +4,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use iandi_runtime::{sweep, Derivation, Design, Figure, Line, Recording, Rng, SimError, Style};
+use iandi_runtime::{sweep, Derivation, Figure, Line, Recording, Rng, SimError, Style};
 
 use super::backstepping::{AdaptiveBackstepping, BacksteppingLoop};
 use super::full_info::FullInformation;
@@ -22,11 +22,23 @@ const NAME: &str = "wing-rock";
 pub struct WingRockExample;
 
 const SCENARIOS: [(&str, &str); 5] = [
-    ("iandi", "I&I design (21)-(24), x(0) = (0.4, 0, 0), theta_hat(0) = 0, 10 s"),
-    ("full-info", "full-information feedback linearisation with the true theta"),
-    ("backstepping", "adaptive backstepping with tuning functions (c = 4, 6, 5; Gamma = I)"),
+    (
+        "iandi",
+        "I&I design (21)-(24), x(0) = (0.4, 0, 0), theta_hat(0) = 0, 10 s",
+    ),
+    (
+        "full-info",
+        "full-information feedback linearisation with the true theta",
+    ),
+    (
+        "backstepping",
+        "adaptive backstepping with tuning functions (c = 4, 6, 5; Gamma = I)",
+    ),
     ("uncontrolled", "u = 0: the wing-rock limit cycle, 60 s"),
-    ("compare", "I&I, full-information and backstepping side by side (prefixes ii_, fi_, ab_)"),
+    (
+        "compare",
+        "I&I, full-information and backstepping side by side (prefixes ii_, fi_, ab_)",
+    ),
 ];
 
 fn spec(opts: &RunOptions, t_end: f64) -> RunSpec {
@@ -67,7 +79,10 @@ impl Example for WingRockExample {
         vec![WingRock::derivation()]
     }
     fn scenarios(&self) -> Vec<ScenarioInfo> {
-        SCENARIOS.iter().map(|&(name, description)| ScenarioInfo { name, description }).collect()
+        SCENARIOS
+            .iter()
+            .map(|&(name, description)| ScenarioInfo { name, description })
+            .collect()
     }
     fn simulate(&self, scenario: &str, opts: &RunOptions) -> Result<Recording, SimError> {
         match scenario {
@@ -100,16 +115,24 @@ pub fn draw(rng: &mut Rng) -> RunSpec {
         *th *= 1.0 + rng.range(-0.2, 0.2);
     }
     let x0 = [rng.range(-0.6, 0.6), rng.range(-0.5, 0.5), 0.0];
-    RunSpec { x0, theta, dt: 2e-3, ..RunSpec::default() }
+    RunSpec {
+        x0,
+        theta,
+        dt: 2e-3,
+        ..RunSpec::default()
+    }
 }
 
 /// Metrics of a sweep run, with a settling band of 0.008 rad (2 % of 0.4 rad)
 /// for every draw so that runs are comparable.
 fn sweep_metrics(rec: &Recording) -> [f64; 4] {
-    let (Some(t), Some(x1), Some(u)) = (rec.channel("t"), rec.channel("x1"), rec.channel("u")) else {
+    let (Some(t), Some(x1), Some(u)) = (rec.channel("t"), rec.channel("x1"), rec.channel("u"))
+    else {
         return [f64::NAN; 4];
     };
-    let m = iandi_runtime::metrics::settling_time(t, x1, 0.0, 0.02 * 0.4).ok().flatten();
+    let m = iandi_runtime::metrics::settling_time(t, x1, 0.0, 0.02 * 0.4)
+        .ok()
+        .flatten();
     [
         m.unwrap_or(f64::NAN),
         iandi_runtime::metrics::peak_abs(t, u).unwrap_or(f64::NAN),
@@ -145,7 +168,11 @@ pub fn monte_carlo(runs: usize, seed: u64, progress: bool) -> Result<SweepOut, S
     );
     let failed = report.len() - report.n_ok();
     let width = metrics.len();
-    let rows = report.runs.into_iter().map(|r| r.unwrap_or_else(|_| vec![f64::NAN; width])).collect();
+    let rows = report
+        .runs
+        .into_iter()
+        .map(|r| r.unwrap_or_else(|_| vec![f64::NAN; width]))
+        .collect();
     Ok(SweepOut {
         metrics,
         rows,
@@ -159,7 +186,8 @@ pub fn monte_carlo(runs: usize, seed: u64, progress: bool) -> Result<SweepOut, S
 }
 
 fn fmt_settling(p: &Performance) -> String {
-    p.settling.map_or("not settled".into(), |s| format!("{s:.3} s"))
+    p.settling
+        .map_or("not settled".into(), |s| format!("{s:.3} s"))
 }
 
 /// Time for `|channel|` to fall below `frac` of its largest value over the
@@ -168,7 +196,9 @@ fn decay_time(rec: &Recording, channel: &str, frac: f64) -> Option<f64> {
     let t = rec.channel("t")?;
     let v = rec.channel(channel)?;
     let peak = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    iandi_runtime::metrics::settling_time(t, v, 0.0, frac * peak).ok().flatten()
+    iandi_runtime::metrics::settling_time(t, v, 0.0, frac * peak)
+        .ok()
+        .flatten()
 }
 
 /// Largest relative deviation of the recorded `z` from `ż = −γψψᵀz`
@@ -178,7 +208,9 @@ pub fn zdot_check(design: &WingRock, rec: &Recording) -> Option<(f64, f64)> {
     let t = rec.channel("t")?;
     let ch = |n: &str| rec.channel(n);
     let x = [ch("x1")?, ch("x2")?, ch("x3")?];
-    let z: Vec<&[f64]> = (0..5).map(|i| ch(&format!("z_{i}"))).collect::<Option<_>>()?;
+    let z: Vec<&[f64]> = (0..5)
+        .map(|i| ch(&format!("z_{i}")))
+        .collect::<Option<_>>()?;
     let u = ch("u")?;
     let (mut fd_err, mut gen_err, mut scale) = (0.0f64, 0.0f64, 0.0f64);
     for k in 1..t.len().saturating_sub(1) {
@@ -198,10 +230,19 @@ pub fn zdot_check(design: &WingRock, rec: &Recording) -> Option<(f64, f64)> {
     (scale > 0.0).then(|| (fd_err / scale, gen_err / scale))
 }
 
-fn save(fig: &Figure, out_dir: &Path, file: &str, caption: &str, figs: &mut Vec<FigureOut>) -> Result<(), ExampleError> {
+fn save(
+    fig: &Figure,
+    out_dir: &Path,
+    file: &str,
+    caption: &str,
+    figs: &mut Vec<FigureOut>,
+) -> Result<(), ExampleError> {
     let path = out_dir.join(file);
     fig.save(&path)?;
-    figs.push(FigureOut { path, caption: caption.to_string() });
+    figs.push(FigureOut {
+        path,
+        caption: caption.to_string(),
+    });
     Ok(())
 }
 
@@ -210,14 +251,24 @@ pub fn reproduce(out_dir: &Path) -> Result<Reproduction, ExampleError> {
     let spec = RunSpec::default();
     let runs = three_runs(&spec)?;
     let [ii, fi, ab] = &runs;
-    let un = sim::uncontrolled(&RunSpec { t_end: 60.0, ..spec })?;
+    let un = sim::uncontrolled(&RunSpec {
+        t_end: 60.0,
+        ..spec
+    })?;
     let col = |r: &Recording, n: &str| -> Result<Vec<f64>, ExampleError> {
-        r.channel(n).map(<[f64]>::to_vec).ok_or_else(|| format!("missing channel {n}").into())
+        r.channel(n)
+            .map(<[f64]>::to_vec)
+            .ok_or_else(|| format!("missing channel {n}").into())
     };
     let mut figures = Vec::new();
     let mut claims = Vec::new();
     let mut claim = |claim: &str, measured: String, pass: bool| {
-        claims.push(Claim { example: NAME, claim: claim.to_string(), measured, pass })
+        claims.push(Claim {
+            example: NAME,
+            claim: claim.to_string(),
+            measured,
+            pass,
+        })
     };
 
     // Fig. 1: state-space trajectories.
@@ -229,16 +280,41 @@ pub fn reproduce(out_dir: &Path) -> Result<Reproduction, ExampleError> {
     let fig1 = Figure::new("Fig. 1: wing rock, state-space trajectory from x1(0) = 0.4 rad")
         .phase("roll angle x1 [rad]", "roll rate x2 [rad/s]", |p| {
             p.series_styled("uncontrolled (u = 0): limit cycle", &ux1, &ux2, style_un)
-                .series_styled("full information", &col(fi, "x1").unwrap_or_default(), &col(fi, "x2").unwrap_or_default(), style_fi)
-                .series_styled("adaptive backstepping", &col(ab, "x1").unwrap_or_default(), &col(ab, "x2").unwrap_or_default(), style_ab)
-                .series_styled("I&I (proposed)", &col(ii, "x1").unwrap_or_default(), &col(ii, "x2").unwrap_or_default(), style_ii)
+                .series_styled(
+                    "full information",
+                    &col(fi, "x1").unwrap_or_default(),
+                    &col(fi, "x2").unwrap_or_default(),
+                    style_fi,
+                )
+                .series_styled(
+                    "adaptive backstepping",
+                    &col(ab, "x1").unwrap_or_default(),
+                    &col(ab, "x2").unwrap_or_default(),
+                    style_ab,
+                )
+                .series_styled(
+                    "I&I (proposed)",
+                    &col(ii, "x1").unwrap_or_default(),
+                    &col(ii, "x2").unwrap_or_default(),
+                    style_ii,
+                )
         })
         .trajectory3d("x1 [rad]", "x2 [rad/s]", "x3 [rad]", |p| {
             // Same colours as the phase portrait (auto styles 0, 1, 2), 10 ms spacing.
-            let d = |r: &Recording, n: &str| r.decimate(10).channel(n).map(<[f64]>::to_vec).unwrap_or_default();
+            let d = |r: &Recording, n: &str| {
+                r.decimate(10)
+                    .channel(n)
+                    .map(<[f64]>::to_vec)
+                    .unwrap_or_default()
+            };
             p.series3("I&I (proposed)", &d(ii, "x1"), &d(ii, "x2"), &d(ii, "x3"))
                 .series3("full information", &d(fi, "x1"), &d(fi, "x2"), &d(fi, "x3"))
-                .series3("adaptive backstepping", &d(ab, "x1"), &d(ab, "x2"), &d(ab, "x3"))
+                .series3(
+                    "adaptive backstepping",
+                    &d(ab, "x1"),
+                    &d(ab, "x2"),
+                    &d(ab, "x3"),
+                )
         })
         .columns(2);
     save(&fig1, out_dir, "wing_rock_fig1.png", "Fig. 1: x1-x2 phase portrait (uncontrolled limit cycle grey; full information dotted, adaptive backstepping dashed, I&I solid) and the 3-D state trajectory of the three controllers", &mut figures)?;
@@ -247,48 +323,101 @@ pub fn reproduce(out_dir: &Path) -> Result<Reproduction, ExampleError> {
     let cut = |r: &Recording, n: &str| -> Vec<f64> {
         let t = r.channel("t").unwrap_or(&[]);
         let v = r.channel(n).unwrap_or(&[]);
-        t.iter().zip(v).filter(|(t, _)| **t <= 4.0).map(|(_, v)| *v).collect()
+        t.iter()
+            .zip(v)
+            .filter(|(t, _)| **t <= 4.0)
+            .map(|(_, v)| *v)
+            .collect()
     };
     let fig2 = Figure::new("Fig. 2: wing rock, control input u")
         .panel("u", |p| {
             p.series_styled("full information", &cut(fi, "t"), &cut(fi, "u"), style_fi)
-                .series_styled("adaptive backstepping (Gamma = I)", &cut(ab, "t"), &cut(ab, "u"), style_ab)
+                .series_styled(
+                    "adaptive backstepping (Gamma = I)",
+                    &cut(ab, "t"),
+                    &cut(ab, "u"),
+                    style_ab,
+                )
                 .series_styled("I&I (proposed)", &cut(ii, "t"), &cut(ii, "u"), style_ii)
         })
         .panel("u (detail)", |p| {
             p.series_styled("full information", &cut(fi, "t"), &cut(fi, "u"), style_fi)
-                .series_styled("adaptive backstepping", &cut(ab, "t"), &cut(ab, "u"), style_ab)
+                .series_styled(
+                    "adaptive backstepping",
+                    &cut(ab, "t"),
+                    &cut(ab, "u"),
+                    style_ab,
+                )
                 .series_styled("I&I (proposed)", &cut(ii, "t"), &cut(ii, "u"), style_ii)
                 .ylim(-13.0, 8.0)
                 .no_legend()
         })
         .panel("roll angle x1 [rad]", |p| {
             p.series_styled("full information", &cut(fi, "t"), &cut(fi, "x1"), style_fi)
-                .series_styled("adaptive backstepping", &cut(ab, "t"), &cut(ab, "x1"), style_ab)
+                .series_styled(
+                    "adaptive backstepping",
+                    &cut(ab, "t"),
+                    &cut(ab, "x1"),
+                    style_ab,
+                )
                 .series_styled("I&I (proposed)", &cut(ii, "t"), &cut(ii, "x1"), style_ii)
                 .no_legend()
         });
     save(&fig2, out_dir, "wing_rock_fig2.png", "Fig. 2: control input u(t) (full information dotted, adaptive backstepping dashed, I&I solid), a detail without the backstepping peak, and x1(t)", &mut figures)?;
 
     // Table.
-    let perf: Vec<Performance> = runs.iter().map(sim::performance).collect::<Result<_, _>>()?;
+    let perf: Vec<Performance> = runs
+        .iter()
+        .map(sim::performance)
+        .collect::<Result<_, _>>()?;
     let mut table = String::from(
         "| controller | settling time of x1 (2 % band: 0.008 rad) | peak abs(u) | ISE of x1 [rad^2 s] | final abs(x1) |\n|---|---|---|---|---|\n",
     );
-    for (name, p) in ["I&I", "full information", "adaptive backstepping (Gamma = I)"].iter().zip(&perf) {
-        let _ = writeln!(table, "| {name} | {} | {:.3} | {:.4} | {:.1e} |", fmt_settling(p), p.peak_u, p.ise, p.final_x1);
+    for (name, p) in [
+        "I&I",
+        "full information",
+        "adaptive backstepping (Gamma = I)",
+    ]
+    .iter()
+    .zip(&perf)
+    {
+        let _ = writeln!(
+            table,
+            "| {name} | {} | {:.3} | {:.4} | {:.1e} |",
+            fmt_settling(p),
+            p.peak_u,
+            p.ise,
+            p.final_x1
+        );
     }
     // Γ table for the backstepping comparator.
-    let mut gamma_table = String::from("| backstepping Gamma | settling time | peak abs(u) | ISE of x1 |\n|---|---|---|---|\n");
+    let mut gamma_table = String::from(
+        "| backstepping Gamma | settling time | peak abs(u) | ISE of x1 |\n|---|---|---|---|\n",
+    );
     let mut ab_settling = Vec::new();
     for g in [0.1, 1.0, 10.0, 100.0] {
-        let bl = BacksteppingLoop { ctrl: AdaptiveBackstepping { gamma: g, ..AdaptiveBackstepping::default() }, theta: THETA };
+        let bl = BacksteppingLoop {
+            ctrl: AdaptiveBackstepping {
+                gamma: g,
+                ..AdaptiveBackstepping::default()
+            },
+            theta: THETA,
+        };
         let p = sim::performance(&sim::backstepping(&bl, &spec)?)?;
-        let _ = writeln!(gamma_table, "| {g} I | {} | {:.1} | {:.4} |", fmt_settling(&p), p.peak_u, p.ise);
+        let _ = writeln!(
+            gamma_table,
+            "| {g} I | {} | {:.1} | {:.4} |",
+            fmt_settling(&p),
+            p.peak_u,
+            p.ise
+        );
         ab_settling.push((g, p.settling));
     }
     std::fs::create_dir_all(out_dir)?;
-    std::fs::write(out_dir.join("wing_rock_table.md"), format!("{table}\n{gamma_table}"))?;
+    std::fs::write(
+        out_dir.join("wing_rock_table.md"),
+        format!("{table}\n{gamma_table}"),
+    )?;
 
     // Claims.
     let t_un = col(&un, "t")?;
@@ -298,7 +427,11 @@ pub fn reproduce(out_dir: &Path) -> Result<Reproduction, ExampleError> {
         format!("max abs(x1) over t in [40, 60] s = {amp:.4} rad (criterion: within 0.05 of 0.6)"),
         (amp - 0.6).abs() < 0.05,
     );
-    let dx = col(ii, "x1")?.iter().zip(col(fi, "x1")?).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    let dx = col(ii, "x1")?
+        .iter()
+        .zip(col(fi, "x1")?)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
     claim(
         "the I&I response recovers the full-information one",
         format!(
@@ -325,12 +458,22 @@ pub fn reproduce(out_dir: &Path) -> Result<Reproduction, ExampleError> {
     let mut prev = f64::INFINITY;
     let mut monotone = true;
     for g in [1.0, 10.0, 100.0, 1000.0] {
-        let r = sim::iandi(&WingRock { gamma: g, ..WingRock::default() }, &spec)?;
+        let r = sim::iandi(
+            &WingRock {
+                gamma: g,
+                ..WingRock::default()
+            },
+            &spec,
+        )?;
         let td = decay_time(&r, "psi_z", 0.1).unwrap_or(f64::INFINITY);
         let p = sim::performance(&r)?;
         monotone &= td < prev;
         prev = td;
-        let _ = write!(gtab, "gamma {g}: {td:.4} s (x1 settles {}); ", fmt_settling(&p));
+        let _ = write!(
+            gtab,
+            "gamma {g}: {td:.4} s (x1 settles {}); ",
+            fmt_settling(&p)
+        );
     }
     claim(
         "the speed of adaptation is tied to gamma (faster decay of the perturbation psi^T z with larger gamma)",
@@ -340,7 +483,15 @@ pub fn reproduce(out_dir: &Path) -> Result<Reproduction, ExampleError> {
     // Central differences with spacing h are accurate to about (s h)^2 / 6 for
     // a mode of rate s; the fastest z mode is gamma |psi|^2 <= 100 * 1.2: with
     // h = 0.1 ms that is 2.4e-5 relative. The run is the first second (z moves).
-    let fine = sim::iandi(&WingRock::default(), &RunSpec { t_end: 1.0, dt: 1e-4, rtol: 1e-10, ..spec })?;
+    let fine = sim::iandi(
+        &WingRock::default(),
+        &RunSpec {
+            t_end: 1.0,
+            dt: 1e-4,
+            rtol: 1e-10,
+            ..spec
+        },
+    )?;
     match zdot_check(&WingRock::default(), &fine) {
         Some((fd, gen)) => claim(
             "off-the-manifold dynamics zdot = -gamma psi psi^T z (24)",
@@ -349,7 +500,12 @@ pub fn reproduce(out_dir: &Path) -> Result<Reproduction, ExampleError> {
         ),
         None => claim("off-the-manifold dynamics zdot = -gamma psi psi^T z (24)", "channels missing".into(), false),
     }
-    let bounded = runs.iter().all(|r| r.names().iter().all(|n| r.channel(n).is_some_and(|c| c.iter().all(|v| v.is_finite() && v.abs() < 1e3))));
+    let bounded = runs.iter().all(|r| {
+        r.names().iter().all(|n| {
+            r.channel(n)
+                .is_some_and(|c| c.iter().all(|v| v.is_finite() && v.abs() < 1e3))
+        })
+    });
     let x1_final = perf.iter().map(|p| p.final_x1).fold(0.0, f64::max);
     claim(
         "all closed-loop signals bounded and x1 -> 0 (three controllers)",

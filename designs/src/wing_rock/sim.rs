@@ -3,7 +3,7 @@
 //! [`Recording`] with the channels `t, x1, x2, x3, u` (plus the estimator's).
 
 use iandi_runtime::{
-    metrics, solve_dense, Design, Dopri5, OdeSystem, Output, RecordError, Recording, SimError,
+    metrics, solve_dense, Dopri5, OdeSystem, Output, RecordError, Recording, SimError,
 };
 
 use super::backstepping::BacksteppingLoop;
@@ -31,21 +31,32 @@ pub struct RunSpec {
 impl Default for RunSpec {
     /// Figs. 1–2: `x(0) = (0.4, 0, 0)`, `θ̂(0) = 0`, 10 s, rtol 1e-8, 1 ms output.
     fn default() -> Self {
-        Self { t_end: 10.0, rtol: 1e-8, dt: 1e-3, x0: X0, theta_hat0: [0.0; 5], theta: THETA }
+        Self {
+            t_end: 10.0,
+            rtol: 1e-8,
+            dt: 1e-3,
+            x0: X0,
+            theta_hat0: [0.0; 5],
+            theta: THETA,
+        }
     }
 }
 
 impl RunSpec {
     fn method(&self) -> Result<Dopri5, SimError> {
         if !(self.dt.is_finite() && self.dt > 0.0) {
-            return Err(SimError::InvalidInput { message: format!("output spacing dt = {}", self.dt) });
+            return Err(SimError::InvalidInput {
+                message: format!("output spacing dt = {}", self.dt),
+            });
         }
         Ok(Dopri5::new(self.rtol, self.rtol * 1e-2))
     }
 }
 
 pub(crate) fn rec_err(e: RecordError) -> SimError {
-    SimError::InvalidInput { message: e.to_string() }
+    SimError::InvalidInput {
+        message: e.to_string(),
+    }
 }
 
 fn run<Sys: OdeSystem>(
@@ -60,13 +71,21 @@ fn run<Sys: OdeSystem>(
     rec.reserve((spec.t_end / spec.dt) as usize + 2);
     let mut buf = Vec::with_capacity(names.len());
     let mut err = None;
-    solve_dense(sys, 0.0, x0, spec.t_end, &method, Output::Every(spec.dt), |t, x| {
-        buf.clear();
-        row(t, x, &mut buf);
-        if let Err(e) = rec.push(&buf) {
-            err.get_or_insert(e);
-        }
-    })?;
+    solve_dense(
+        sys,
+        0.0,
+        x0,
+        spec.t_end,
+        &method,
+        Output::Every(spec.dt),
+        |t, x| {
+            buf.clear();
+            row(t, x, &mut buf);
+            if let Err(e) = rec.push(&buf) {
+                err.get_or_insert(e);
+            }
+        },
+    )?;
     match err {
         Some(e) => Err(rec_err(e)),
         None => Ok(rec),
@@ -75,21 +94,41 @@ fn run<Sys: OdeSystem>(
 
 /// The uncontrolled plant (`u = 0`) from `spec.x0`: the wing-rock limit cycle.
 pub fn uncontrolled(spec: &RunSpec) -> Result<Recording, SimError> {
-    let sys = Uncontrolled { theta: spec.theta, ..Uncontrolled::default() };
-    run(&sys, spec.x0, spec, &["t", "x1", "x2", "x3", "u"], |t, x, r| {
-        r.extend_from_slice(&[t, x[0], x[1], x[2], 0.0])
-    })
+    let sys = Uncontrolled {
+        theta: spec.theta,
+        ..Uncontrolled::default()
+    };
+    run(
+        &sys,
+        spec.x0,
+        spec,
+        &["t", "x1", "x2", "x3", "u"],
+        |t, x, r| r.extend_from_slice(&[t, x[0], x[1], x[2], 0.0]),
+    )
 }
 
 /// The full-information controller with the plant at `spec.theta`.
 pub fn full_information(fi: &FullInformation, spec: &RunSpec) -> Result<Recording, SimError> {
-    let sys = FullInformation { theta: spec.theta, ..*fi };
-    run(&sys, spec.x0, spec, &["t", "x1", "x2", "x3", "u", "zeta"], |t, x, r| {
-        r.extend_from_slice(&[t, x[0], x[1], x[2], sys.control(x), sys.zeta(x)])
-    })
+    let sys = FullInformation {
+        theta: spec.theta,
+        ..*fi
+    };
+    run(
+        &sys,
+        spec.x0,
+        spec,
+        &["t", "x1", "x2", "x3", "u", "zeta"],
+        |t, x, r| r.extend_from_slice(&[t, x[0], x[1], x[2], sys.control(x), sys.zeta(x)]),
+    )
 }
 
-const EST_NAMES: [&str; 5] = ["theta_hat_0", "theta_hat_1", "theta_hat_2", "theta_hat_3", "theta_hat_4"];
+const EST_NAMES: [&str; 5] = [
+    "theta_hat_0",
+    "theta_hat_1",
+    "theta_hat_2",
+    "theta_hat_3",
+    "theta_hat_4",
+];
 const Z_NAMES: [&str; 5] = ["z_0", "z_1", "z_2", "z_3", "z_4"];
 
 /// Closed loop of the generated [`WingRock`] design with the plant at the true
@@ -119,7 +158,10 @@ pub fn split(xc: &[f64; 8]) -> ([f64; 3], [f64; 5]) {
 /// The generated I&I design. Channels: `t, x1, x2, x3, u`, `theta_hat_i`,
 /// `z_i = θ̂_i + β_i(x) − θ_i`, `norm_z = |z|`, `psi_z = ψᵀz`.
 pub fn iandi(design: &WingRock, spec: &RunSpec) -> Result<Recording, SimError> {
-    let sys = IandILoop { design: *design, theta: spec.theta };
+    let sys = IandILoop {
+        design: *design,
+        theta: spec.theta,
+    };
     let mut names = vec!["t", "x1", "x2", "x3", "u"];
     names.extend_from_slice(&EST_NAMES);
     names.extend_from_slice(&Z_NAMES);
@@ -147,10 +189,19 @@ pub fn iandi(design: &WingRock, spec: &RunSpec) -> Result<Recording, SimError> {
 /// The adaptive backstepping comparator. Channels: `t, x1, x2, x3, u`,
 /// `theta_hat_i`, `theta_err_i = θ̂_i − θ_i`.
 pub fn backstepping(bl: &BacksteppingLoop, spec: &RunSpec) -> Result<Recording, SimError> {
-    let sys = BacksteppingLoop { theta: spec.theta, ..*bl };
+    let sys = BacksteppingLoop {
+        theta: spec.theta,
+        ..*bl
+    };
     let mut names = vec!["t", "x1", "x2", "x3", "u"];
     names.extend_from_slice(&EST_NAMES);
-    names.extend_from_slice(&["theta_err_0", "theta_err_1", "theta_err_2", "theta_err_3", "theta_err_4"]);
+    names.extend_from_slice(&[
+        "theta_err_0",
+        "theta_err_1",
+        "theta_err_2",
+        "theta_err_3",
+        "theta_err_4",
+    ]);
     let mut xc0 = [0.0; 8];
     xc0[..3].copy_from_slice(&spec.x0);
     xc0[3..].copy_from_slice(&spec.theta_hat0);
@@ -159,9 +210,7 @@ pub fn backstepping(bl: &BacksteppingLoop, spec: &RunSpec) -> Result<Recording, 
         let (u, _) = sys.ctrl.control_update(&x, &th);
         r.extend_from_slice(&[t, x[0], x[1], x[2], u]);
         r.extend_from_slice(&th);
-        for i in 0..5 {
-            r.push(th[i] - spec.theta[i]);
-        }
+        r.extend(th.iter().zip(&spec.theta).map(|(h, t)| h - t));
     })
 }
 
