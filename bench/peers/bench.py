@@ -266,20 +266,31 @@ def build_rust():
 
 
 def build_rust_sim():
-    """Build bench/handwritten/sim (depends on ../../iandi-runtime). None (and a log line) on failure:
-    the runtime is another engineer's crate and may be mid-edit."""
+    """Build bench/handwritten/sim (depends on ../../iandi-runtime, and with --features generated on
+    ../../designs). Returns {"hand_sim": exe, "generated": exe} with what built; logs what did not:
+    those are other engineers' crates and may be mid-edit."""
+    out = {}
     if subprocess.run(["sh", "-c", "command -v cargo"], capture_output=True).returncode != 0:
-        return None
+        return out
     env = dict(os.environ, CARGO_TARGET_DIR=str(BUILD / "rust-sim"), RUSTFLAGS=RUST_FLAVOURS["native"])
-    r = subprocess.run(["cargo", "build", "--release", "--offline", "--quiet"], cwd=RUST_DIR / "sim", env=env, capture_output=True, text=True)
-    if r.returncode != 0:
-        log("bench/handwritten/sim did not build; skipped:", r.stderr[-2000:])
-        return None
-    return BUILD / "rust-sim" / "release" / "iandi-bench-handwritten-sim"
+    rel = BUILD / "rust-sim" / "release"
+    for key, extra, exe in (
+        ("hand_sim", [], rel / "iandi-bench-handwritten-sim"),
+        ("generated", ["--features", "generated"], rel / "generated_timing"),
+    ):
+        r = subprocess.run(
+            ["cargo", "build", "--release", "--offline", "--quiet", *extra], cwd=RUST_DIR / "sim", env=env, capture_output=True, text=True
+        )
+        if r.returncode != 0:
+            log(f"bench/handwritten/sim ({key}) did not build; skipped:", r.stderr[-1500:])
+            continue
+        out[key] = exe
+    return out
 
 
 def rust_eval(exe, system, pts, nout):
-    ptsf, outf = BUILD / f"rust_eval_{system}.bin", BUILD / f"rust_eval_{system}.out"
+    tag = Path(exe).name
+    ptsf, outf = BUILD / f"rust_eval_{tag}_{system}.bin", BUILD / f"rust_eval_{tag}_{system}.out"
     np.ascontiguousarray(pts, dtype=np.float64).tofile(ptsf)
     subprocess.run([str(exe), system, str(ptsf), str(len(pts)), "eval", str(outf)], check=True)
     return np.fromfile(outf, dtype=np.float64).reshape(len(pts), nout)
@@ -384,7 +395,7 @@ def time_python_call(f, x, number, repeat):
     return stats([1e9 * ti / number for ti in t])
 
 
-def integrate_runs(wr_ad_const, wr_sympy_const, reps_cvodes, reps_scipy, sim_exe=None):
+def integrate_runs(wr_ad_const, wr_sympy_const, reps_cvodes, reps_scipy, sim_exe=None, gen_exe=None):
     x0 = np.array(cl.WING_X0)
     out = {}
     # Tight reference (SciPy DOP853, rtol 1e-13), cross-checked against a second tight run.
@@ -480,8 +491,15 @@ def integrate_runs(wr_ad_const, wr_sympy_const, reps_cvodes, reps_scipy, sim_exe
             r = subprocess.run([str(sim_exe), str(reps), repr(rtol), repr(atol), form], capture_output=True, text=True, check=True)
             return json.loads(r.stdout)
 
+        def gen_sim(reps, rtol, atol):
+            r = subprocess.run([str(gen_exe), "sim", str(reps), repr(rtol), repr(atol)], capture_output=True, text=True, check=True)
+            return json.loads(r.stdout)
+
         rng = np.random.default_rng(5)
         names = ["rust_hand_dopri5", "cvodes_bdf_newton_default", "cvodes_bdf_newton_jit_rhs"]
+        if gen_exe is not None:
+            names.append("iandi_generated_dopri5")
+        last_gen = None
         samples = {k: [] for k in names}
         last = None
         for _ in range(reps_cvodes):
@@ -490,6 +508,9 @@ def integrate_runs(wr_ad_const, wr_sympy_const, reps_cvodes, reps_scipy, sim_exe
                 if k == "rust_hand_dopri5":
                     last = sim(3, 1e-8, 1e-10)
                     samples[k].append(min(last["wall_s"]))
+                elif k == "iandi_generated_dopri5":
+                    last_gen = gen_sim(3, 1e-8, 1e-10)
+                    samples[k].append(min(last_gen["wall_s"]))
                 else:
                     cwd = os.getcwd()
                     os.chdir(BUILD)
@@ -504,7 +525,7 @@ def integrate_runs(wr_ad_const, wr_sympy_const, reps_cvodes, reps_scipy, sim_exe
                         os.chdir(cwd)
         xf = np.array(last["final_state"])
         paired = {}
-        for k in names[1:]:
+        for k in names[1:3]:
             paired[k] = stats([a / b for a, b in zip(samples["rust_hand_dopri5"], samples[k])])
             paired[k]["samples_peer_s"] = samples[k]
         lit = sim(max(3, reps_cvodes // 3), 1e-8, 1e-10, "literal")
@@ -537,6 +558,40 @@ def integrate_runs(wr_ad_const, wr_sympy_const, reps_cvodes, reps_scipy, sim_exe
             "work_precision": wp_rust,
             "command": f"{Path(sim_exe).relative_to(HERE)} REPS 1e-8 1e-10 careful",
         }
+        if gen_exe is not None:
+            xg = np.array(last_gen["final_state"])
+            wp_gen = []
+            for rtol in (1e-6, 1e-8, 1e-10, 1e-12):
+                rr = gen_sim(max(3, reps_cvodes // 3), rtol, rtol * 1e-2)
+                wp_gen.append(
+                    {
+                        "peer": "iandi_generated_dopri5",
+                        "rtol": rtol,
+                        "atol": rtol * 1e-2,
+                        "median_wall_s": statistics.median(rr["wall_s"]),
+                        "rhs_evals": rr["rhs_evals"],
+                        **err(np.array(rr["final_state"])),
+                    }
+                )
+            gk = "iandi_generated_dopri5"
+            out[gk] = {
+                "what": "designs' generated WingRock::closed_loop_rhs on iandi_runtime::Dopri5::new(1e-8, 1e-10); "
+                "timed inside the Rust process, per round best of 3 runs",
+                "wall_s": stats(samples[gk]),
+                "final_state": xg.tolist(),
+                **err(xg),
+                "options": {"rtol": 1e-8, "atol": 1e-10},
+                "steps": last_gen["steps"],
+                "rejected": last_gen["rejected"],
+                "rhs_evals": last_gen["rhs_evals"],
+                "paired_ratio": {
+                    k: stats([a / b for a, b in zip(samples[gk], samples[k])])
+                    for k in ("cvodes_bdf_newton_default", "cvodes_bdf_newton_jit_rhs", "rust_hand_dopri5")
+                },
+                "work_precision": wp_gen,
+                "command": f"{Path(gen_exe).relative_to(HERE)} sim REPS 1e-8 1e-10",
+            }
+            log("iandi generated + Dopri5", f"{out[gk]['wall_s']['median']*1e3:.3f} ms, err {out[gk]['max_abs_err']:.1e}")
         log(
             "rust hand + Dopri5",
             f"{out['rust_hand_dopri5']['wall_s']['median']*1e3:.3f} ms, err {out['rust_hand_dopri5']['max_abs_err']:.1e},",
@@ -618,6 +673,8 @@ def main():
     log("generated and compiled", {s: {k: v["n_instructions"] for k, v in c.items()} for s, c in compiled.items()})
 
     rust_exes = build_rust()
+    sim_exes = {} if args.no_runtime_sim else build_rust_sim()
+    gen_exe = sim_exes.get("generated")
     wr_pts = cl.wing_rock_points(rng, args.check_points)
     bo_pts = cl.boost_points(rng, args.check_points)
     wr_rust, bo_rust = {}, {}
@@ -625,6 +682,9 @@ def main():
         wr_rust[f"rust_hand_careful_{flav}"] = rust_eval(exe, "wing_rock", wr_pts, 8)
         wr_rust[f"rust_hand_literal_{flav}"] = rust_eval(exe, "wing_rock_literal", wr_pts, 8)
         bo_rust[f"rust_hand_{flav}"] = rust_eval(exe, "boost", bo_pts, 4)
+    if gen_exe is not None:
+        wr_rust["iandi_generated"] = rust_eval(gen_exe, "wing_rock", wr_pts, 8)
+        bo_rust["iandi_generated"] = rust_eval(gen_exe, "boost", bo_pts, 4)
     result["agreement"] = {
         "wing_rock": agreement(
             "wing_rock", wr, cl.WING_P, variants["wing_rock"], compiled["wing_rock"], cl.wing_rock_numpy(), wr_pts, wr_rust
@@ -659,6 +719,10 @@ def main():
         for system, pts_key in rust_systems:
             for mode in ("const", "param", "indirect"):
                 cmds[("rust", flav, system, mode)] = rust_cmd(exe, system, time_pts[pts_key], n_c, mode)
+    if gen_exe is not None:
+        for system in ("wing_rock", "boost"):
+            for mode in ("const", "param", "indirect"):
+                cmds[("iandi", system, mode)] = rust_cmd(gen_exe, system, time_pts[system], n_c, mode)
     load0 = os.getloadavg()
     t_stage = time.perf_counter()
     timed = run_interleaved(cmds, reps_c, seed=11, best_of=best_of)
@@ -703,6 +767,26 @@ def main():
                 row[mode] = st
             result["handwritten_rust"][flav][system] = row
             log(f"hand Rust [{flav}] {system}: " + ", ".join(f"{m} {row[m]['median']:.2f} ns" for m in row))
+    if gen_exe is not None:
+        result["iandi_generated_rhs"] = {"rustflags": RUST_FLAVOURS["native"], "what": "designs' WingRock / Boost closed_loop_rhs"}
+
+        def paired(st, others):
+            return stats([st["samples"][i] / min(timed[o]["samples"][i] for o in others) for i in range(len(st["samples"]))])
+
+        for system in ("wing_rock", "boost"):
+            row = {}
+            for mode in ("const", "param", "indirect"):
+                st = timed[("iandi", system, mode)]
+                suffix, cmode = cmap[mode]
+                st["paired_ratio_to_casadi_c"] = paired(st, [("c", system, k, cmode) for k in compiled[system] if k.endswith(suffix)])
+                if "native" in rust_exes:
+                    hand = [("rust", "native", "wing_rock" if system == "wing_rock" else "boost", mode)]
+                    st["paired_ratio_to_hand_rust"] = paired(st, hand)
+                    if system == "wing_rock":
+                        st["paired_ratio_to_hand_rust_literal"] = paired(st, [("rust", "native", "wing_rock_literal", mode)])
+                row[mode] = st
+            result["iandi_generated_rhs"][system] = row
+            log(f"iandi generated {system}: " + ", ".join(f"{m} {row[m]['median']:.2f} ns" for m in row))
 
     # Python-level rhs evaluations.
     result["python_eval_ns"] = {}
@@ -720,9 +804,13 @@ def main():
         }
         log("python eval", system, {k: f"{v['median']:.0f} ns" for k, v in result["python_eval_ns"][system].items()})
 
-    sim_exe = None if args.no_runtime_sim else build_rust_sim()
     result["integrate_wing_rock_10s"] = integrate_runs(
-        variants["wing_rock"]["casadi_ad_const"], variants["wing_rock"]["sympy_sx_const"], reps_cv, reps_sp, sim_exe
+        variants["wing_rock"]["casadi_ad_const"],
+        variants["wing_rock"]["sympy_sx_const"],
+        reps_cv,
+        reps_sp,
+        sim_exes.get("hand_sim"),
+        gen_exe,
     )
     result["machine"]["loadavg_at_end"] = os.getloadavg()
     result["quick"] = args.quick

@@ -56,20 +56,50 @@ def render(r):
     cv = min(("cvodes_bdf_newton_default", "cvodes_bdf_newton_jit_rhs", "cvodes_adams"), key=lambda k: ir[k]["wall_s"]["median"])
     w("### iandi against the peers (goals of issue #8)")
     w("")
-    w("Peer numbers from the tables below (same machine, same run); iandi's side is measured by the Rust "
-      "benches, in the same session as a rerun of `bench/peers/run.sh`.")
+    if r.get("iandi_generated_rhs") or ir.get("iandi_generated_dopri5"):
+        w("Peer and iandi numbers from the tables below (same machine, same run, interleaved rounds).")
+    else:
+        w("Peer numbers from the tables below (same machine, same run); iandi's side is measured by the Rust "
+          "benches, in the same session as a rerun of `bench/peers/run.sh`.")
     w("")
     w("| measurement | best peer (median) | goal | iandi (median, spread) | iandi ÷ peer |")
     w("|---|---|---|---|---|")
+    ig = r.get("iandi_generated_rhs")
     for system in ("wing_rock", "boost"):
         ns, what = best_c(system)
-        w(f"| {system} closed-loop rhs, one evaluation | CasADi generated C, {what}: {fmt_ns(ns)} ns | ≤ 0.8× | {PENDING} | {PENDING} |")
+        if ig:
+            cells = []
+            rats = []
+            for mode in ("const", "param"):
+                s = ig[system][mode]
+                pr = s["paired_ratio_to_casadi_c"]
+                cells.append(f"{mode}: {fmt_ns(s['median'])} ns [{fmt_ns(s['q1'])}–{fmt_ns(s['q3'])}]")
+                rats.append(f"{mode}: **{pr['median']:.2f}×** [{pr['q1']:.2f}–{pr['q3']:.2f}]")
+            a, b = "; ".join(cells), "; ".join(rats) + " (paired, same C mode)"
+        else:
+            a, b = PENDING, PENDING
+        w(f"| {system} closed-loop rhs, one evaluation | CasADi generated C, {what}: {fmt_ns(ns)} ns | ≤ 0.8× | {a} | {b} |")
+    gd = ir.get("iandi_generated_dopri5")
+    if gd:
+        pr = gd["paired_ratio"][cv] if cv in gd["paired_ratio"] else gd["paired_ratio"]["cvodes_bdf_newton_default"]
+        a = (f"{gd['wall_s']['median'] * 1e3:.3f} ms [{gd['wall_s']['q1'] * 1e3:.3f}–{gd['wall_s']['q3'] * 1e3:.3f}], "
+             f"Dopri5, final-state error {gd['max_abs_err']:.1e}")
+        b = f"**{pr['median']:.3f}×** [{pr['q1']:.3f}–{pr['q3']:.3f}] (paired)"
+    else:
+        a, b = PENDING, PENDING
     w(f"| wing rock 10 s, rtol 1e-8 | CasADi cvodes (`{cv}`): {ir[cv]['wall_s']['median'] * 1e3:.3f} ms, final-state error "
-      f"{ir[cv]['max_abs_err']:.1e} | ≤ 0.1× | {PENDING} | {PENDING} |")
+      f"{ir[cv]['max_abs_err']:.1e} | ≤ 0.1× | {a} | {b} |")
     sp_cpu = ir["scipy_rk45"].get("cpu_s", ir["scipy_rk45"]["wall_s"])["median"]
     w(f"| wing rock 10 s, rtol 1e-8 | SciPy RK45: {ir['scipy_rk45']['wall_s']['median'] * 1e3:.1f} ms wall, "
       f"{sp_cpu * 1e3:.1f} ms CPU, final-state error "
-      f"{ir['scipy_rk45']['max_abs_err']:.1e} | ≤ 1/300× at equal error | {PENDING} | {PENDING} |")
+      f"{ir['scipy_rk45']['max_abs_err']:.1e} | ≤ 1/300× at equal error | "
+      + (f"{gd['wall_s']['median'] * 1e3:.3f} ms, error {gd['max_abs_err']:.1e} | 1/{sp_cpu / gd['wall_s']['median']:.0f} of SciPy's CPU time |"
+         if gd else f"{PENDING} | {PENDING} |"))
+    if ig or gd:
+        w("")
+        w("iandi's numbers in this table come from `bench/handwritten/sim/src/bin/generated_timing.rs` (the designs' "
+          "generated `closed_loop_rhs`, built with `-C target-cpu=native`, timed in the same interleaved rounds as the "
+          "peers), not from the criterion benches of section 3.")
     if ir.get("rust_hand_dopri5"):
         rh = ir["rust_hand_dopri5"]
         pr = rh["paired_ratio"].get(cv) or rh["paired_ratio"]["cvodes_bdf_newton_default"]
@@ -169,6 +199,26 @@ def render(r):
                     w(f"| {loop} | {what} | `{fr['rustflags'] or '(none)'}` | {mode} | **{fmt_ns(s['median'])}** | {spread(s)} | "
                       f"**{pr['median']:.2f}×** [{pr['q1']:.2f}–{pr['q3']:.2f}] |")
         w("")
+    if ig:
+        w("### iandi generated closed-loop rhs, same protocol")
+        w("")
+        w("The designs' `design!`-generated `closed_loop_rhs` (`designs/src/{wing_rock,boost}`), timed by "
+          "`bench/handwritten/sim/src/bin/generated_timing.rs` (`RUSTFLAGS=-C target-cpu=native`) in the same interleaved "
+          "rounds. Ratios paired per round: ÷ CasADi C (faster graph, matching mode), ÷ hand-written Rust careful, "
+          "÷ hand-written literal (both `-C target-cpu=native`, same mode).")
+        w("")
+        w("| loop | mode | median ns | spread ns | ÷ CasADi C | ÷ hand careful | ÷ hand literal |")
+        w("|---|---|---|---|---|---|---|")
+        for system in ("wing_rock", "boost"):
+            for mode, s in ig[system].items():
+                def q(k):
+                    if k not in s:
+                        return "—"
+                    p = s[k]
+                    return f"**{p['median']:.2f}×** [{p['q1']:.2f}–{p['q3']:.2f}]"
+                w(f"| {system} | {mode} | **{fmt_ns(s['median'])}** | {spread(s)} | {q('paired_ratio_to_casadi_c')} | "
+                  f"{q('paired_ratio_to_hand_rust')} | {q('paired_ratio_to_hand_rust_literal')} |")
+        w("")
     w("### Closed-loop rhs evaluation from Python")
     w("")
     best = {s: min(row[m]["median"] for row in rows.values() for m in ("direct", "indirect")) for s, rows in r["generated_c"].items()}
@@ -221,12 +271,24 @@ def render(r):
           "[q1–q3]): " + "; ".join(f"`{k}` **{v['median']:.3f}×** [{v['q1']:.3f}–{v['q3']:.3f}]" for k, v in rh["paired_ratio"].items())
           + f". The literal-transcription rhs: {rh['literal_rhs_wall_s']['median'] * 1e3:.3f} ms. Command (from `bench/peers/`): "
           f"`{rh['command']}`.")
+    if gd:
+        s = gd["wall_s"]
+        w("")
+        w(f"iandi generated rhs on `iandi_runtime::Dopri5`: **{s['median'] * 1e3:.3f} ms** "
+          f"[{s['q1'] * 1e3:.3f}–{s['q3'] * 1e3:.3f}] over {s['n']} rounds, final-state error {gd['max_abs_err']:.1e}, "
+          f"{gd['steps']} steps, {gd['rhs_evals']} rhs evals; paired ratios: "
+          + "; ".join(f"÷ `{k}` **{v['median']:.3f}×** [{v['q1']:.3f}–{v['q3']:.3f}]" for k, v in gd["paired_ratio"].items())
+          + f". Command (from `bench/peers/`): `{gd['command']}`.")
     w("")
     w("Work–precision (same reference; median wall time):")
     w("")
     w("| peer | rtol | atol | median ms | final-state error |")
     w("|---|---|---|---|---|")
-    for row in ir["work_precision"] + (ir.get("rust_hand_dopri5") or {}).get("work_precision", []):
+    for row in (
+        ir["work_precision"]
+        + (ir.get("rust_hand_dopri5") or {}).get("work_precision", [])
+        + (ir.get("iandi_generated_dopri5") or {}).get("work_precision", [])
+    ):
         w(f"| {row['peer']} | {row['rtol']:g} | {row['atol']:g} | {row['median_wall_s'] * 1e3:.2f} | {row['max_abs_err']:.1e} |")
     w("")
     w("Reference final state `[x1, x2, x3, θ̂1..θ̂5]`(10 s): `" + ", ".join(f"{x:.10g}" for x in ref["final_state"]) + "`")

@@ -6,4 +6,5 @@
 #![forbid(unsafe_code)]
 
 pub mod boost;
+pub mod timing;
 pub mod wing_rock;

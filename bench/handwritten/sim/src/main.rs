@@ -12,21 +12,46 @@ use std::time::Instant;
 use iandi_bench_handwritten::wing_rock::{WingRockHand, THETA_TRUE};
 use iandi_runtime::{solve, Dopri5, OdeSystem};
 
-struct HandLoop {
-    d: WingRockHand,
-    literal: bool,
-}
+/// The careful hand-written closed loop.
+struct HandLoop(WingRockHand);
+/// The literal transcription (a separate type, so no runtime branch sits in the rhs).
+struct HandLoopLiteral(WingRockHand);
 
 impl OdeSystem for HandLoop {
     type State = [f64; 8];
-    #[inline]
+    #[inline(always)]
     fn rhs(&self, _t: f64, x: &[f64; 8], dx: &mut [f64; 8]) {
-        *dx = if self.literal {
-            self.d.closed_loop_rhs_literal(x, &THETA_TRUE)
-        } else {
-            self.d.closed_loop_rhs(x, &THETA_TRUE)
-        };
+        *dx = self.0.closed_loop_rhs(x, &THETA_TRUE);
     }
+}
+
+impl OdeSystem for HandLoopLiteral {
+    type State = [f64; 8];
+    #[inline(always)]
+    fn rhs(&self, _t: f64, x: &[f64; 8], dx: &mut [f64; 8]) {
+        *dx = self.0.closed_loop_rhs_literal(x, &THETA_TRUE);
+    }
+}
+
+/// Runs `reps` timed 10 s simulations after one warm-up; wall times and the last solution.
+fn time_runs<S: OdeSystem<State = [f64; 8]>>(
+    sys: &S,
+    reps: usize,
+    method: &Dopri5,
+) -> Result<(Vec<f64>, iandi_runtime::Solution<[f64; 8]>), String> {
+    let x0 = [0.4, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+    let mut times = Vec::new();
+    let mut last = None;
+    for r in 0..=reps {
+        let t0 = Instant::now();
+        let s = solve(black_box(sys), 0.0, black_box(x0), 10.0, method, |_, _| {})
+            .map_err(|e| e.to_string())?;
+        if r > 0 {
+            times.push(t0.elapsed().as_secs_f64()); // r = 0: warm-up
+        }
+        last = Some(s);
+    }
+    Ok((times, last.ok_or("no run")?))
 }
 
 fn main() -> ExitCode {
@@ -36,40 +61,19 @@ fn main() -> ExitCode {
         eprintln!("usage: sim_timing <reps> <rtol> <atol> [careful|literal]");
         return ExitCode::from(2);
     };
-    let sys = HandLoop {
-        d: WingRockHand::default(),
-        literal: a.get(3).map(String::as_str) == Some("literal"),
-    };
-    let x0 = [0.4, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+    let d = WingRockHand::default();
     let method = Dopri5::new(rtol, atol);
-    let mut times = Vec::new();
-    let mut last = None;
-    for r in 0..=(reps as usize) {
-        let t0 = Instant::now();
-        let sol = solve(
-            black_box(&sys),
-            0.0,
-            black_box(x0),
-            10.0,
-            &method,
-            |_, _| {},
-        );
-        let dt = t0.elapsed().as_secs_f64();
-        match sol {
-            Ok(s) => {
-                if r > 0 {
-                    times.push(dt); // r = 0: warm-up
-                }
-                last = Some(s);
-            }
-            Err(e) => {
-                eprintln!("sim_timing: {e}");
-                return ExitCode::from(1);
-            }
+    let res = if a.get(3).map(String::as_str) == Some("literal") {
+        time_runs(&HandLoopLiteral(d), reps as usize, &method)
+    } else {
+        time_runs(&HandLoop(d), reps as usize, &method)
+    };
+    let (times, s) = match res {
+        Ok(v) => v,
+        Err(e) => {
+            eprintln!("sim_timing: {e}");
+            return ExitCode::from(1);
         }
-    }
-    let Some(s) = last else {
-        return ExitCode::from(1);
     };
     let fmt = |v: &[f64]| {
         v.iter()

@@ -1,0 +1,217 @@
+//! iandi's `design!`-generated closed loops, timed with the protocol of
+//! `bench/peers/harness.c` (issue #8) so they can be compared with CasADi's C.
+//!
+//! usage: generated_timing <wing_rock|boost> <points.bin> <npts> <N> <reps> <const|param|indirect>
+//!        generated_timing <wing_rock|boost> <points.bin> <npts> eval <out.bin>
+//!        generated_timing sim <reps> <rtol> <atol>
+//!
+//! Points and outputs are in the peers' order (`bench/peers/reference_rhs.json`):
+//! wing rock `[x1, x2, x3, θ̂1..θ̂5]`, boost `[il, y, θ̂_E, θ̂_il]`; they are permuted
+//! into the generated design's order (read from its name tables) before timing.
+
+use std::hint::black_box;
+use std::process::ExitCode;
+use std::time::Instant;
+
+use iandi_bench_handwritten::timing::{read_points, time_loop};
+use iandi_designs::boost::Boost;
+use iandi_designs::wing_rock::WingRock;
+use iandi_runtime::{solve, Dopri5, OdeSystem};
+
+const THETA_WR: [f64; 5] = [0.0, -18.59521, 0.47947, -1.97488, 0.00954708];
+const E_TRUE: f64 = 10.0;
+const YSTAR: f64 = 15.0;
+
+fn pos(names: &[&str], n: &str) -> Result<usize, String> {
+    names
+        .iter()
+        .position(|s| *s == n)
+        .ok_or_else(|| format!("no `{n}` in {names:?}"))
+}
+
+/// Peer order -> design order for the boost closed loop (and the index of il's estimate).
+struct BoostLayout {
+    /// `perm[i]`: design index of peer entry i.
+    perm: [usize; 4],
+    e_est: usize,
+    il_est: usize,
+}
+
+impl BoostLayout {
+    fn new() -> Result<Self, String> {
+        let n = Boost::STATE_NAMES.len();
+        let il_est = pos(&Boost::ESTIMATE_NAMES, "il")?;
+        let e_est = 1 - il_est;
+        Ok(Self {
+            perm: [
+                pos(&Boost::STATE_NAMES, "il")?,
+                pos(&Boost::STATE_NAMES, "y")?,
+                n + e_est,
+                n + il_est,
+            ],
+            e_est,
+            il_est,
+        })
+    }
+    fn to_design(&self, p: &[f64; 4]) -> [f64; 4] {
+        let mut o = [0.0; 4];
+        for i in 0..4 {
+            o[self.perm[i]] = p[i];
+        }
+        o
+    }
+    fn to_peer(&self, d: &[f64; 4]) -> [f64; 4] {
+        core::array::from_fn(|i| d[self.perm[i]])
+    }
+    fn theta(&self) -> [f64; 2] {
+        let mut t = [0.0; 2];
+        t[self.e_est] = E_TRUE;
+        t[self.il_est] = f64::NAN; // the plant must use the state il, never this
+        t
+    }
+}
+
+fn run<const N: usize>(
+    args: &[String],
+    to_design: impl Fn(&[f64; N]) -> [f64; N],
+    to_peer: impl Fn(&[f64; N]) -> [f64; N],
+    konst: impl Fn(&[f64; N]) -> [f64; N],
+    param: impl Fn(&[f64; N]) -> [f64; N],
+    indirect: impl Fn(&[f64; N]) -> [f64; N],
+) -> Result<(), String> {
+    let npts: usize = args[2].parse().map_err(|e| format!("npts: {e}"))?;
+    if npts == 0 || !npts.is_power_of_two() {
+        return Err("npts must be a power of two".into());
+    }
+    let pts: Vec<[f64; N]> = read_points::<N>(&args[1], npts)?
+        .iter()
+        .map(&to_design)
+        .collect();
+    if args[3] == "eval" {
+        let out = args.get(4).ok_or("eval needs an output path")?;
+        let mut bytes = Vec::with_capacity(npts * N * 8);
+        for p in &pts {
+            for v in to_peer(&konst(p)) {
+                bytes.extend_from_slice(&v.to_le_bytes());
+            }
+        }
+        return std::fs::write(out, bytes).map_err(|e| format!("{out}: {e}"));
+    }
+    let n: usize = args[3].parse().map_err(|e| format!("N: {e}"))?;
+    let reps: usize = args[4].parse().map_err(|e| format!("reps: {e}"))?;
+    let (ns, checksum) = match args.get(5).map(String::as_str).unwrap_or("const") {
+        "const" => time_loop(&pts, n, reps, konst),
+        "param" => time_loop(&pts, n, reps, param),
+        "indirect" => time_loop(&pts, n, reps, indirect),
+        m => return Err(format!("unknown mode {m}")),
+    };
+    let list: Vec<String> = ns.iter().map(|x| format!("{x:.4}")).collect();
+    println!(
+        "{{\"ns_per_eval\": [{}], \"checksum\": {checksum:e}}}",
+        list.join(", ")
+    );
+    Ok(())
+}
+
+struct GenLoop(WingRock);
+
+impl OdeSystem for GenLoop {
+    type State = [f64; 8];
+    #[inline(always)]
+    fn rhs(&self, t: f64, x: &[f64; 8], dx: &mut [f64; 8]) {
+        *dx = self.0.closed_loop_rhs(t, x, &THETA_WR, &[], &[]);
+    }
+}
+
+fn sim(args: &[String]) -> Result<(), String> {
+    let p = |i: usize| -> Result<f64, String> {
+        args.get(i)
+            .and_then(|s| s.parse::<f64>().ok())
+            .ok_or_else(|| "usage: generated_timing sim <reps> <rtol> <atol>".to_string())
+    };
+    let (reps, rtol, atol) = (p(1)? as usize, p(2)?, p(3)?);
+    let sys = GenLoop(WingRock::default());
+    let x0 = [0.4, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+    let method = Dopri5::new(rtol, atol);
+    let mut times = Vec::new();
+    let mut last = None;
+    for r in 0..=reps {
+        let t0 = Instant::now();
+        let s = solve(
+            black_box(&sys),
+            0.0,
+            black_box(x0),
+            10.0,
+            &method,
+            |_, _| {},
+        )
+        .map_err(|e| e.to_string())?;
+        if r > 0 {
+            times.push(t0.elapsed().as_secs_f64());
+        }
+        last = Some(s);
+    }
+    let s = last.ok_or("no run")?;
+    let fmt = |v: &[f64]| {
+        v.iter()
+            .map(|x| format!("{x:e}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    println!(
+        "{{\"wall_s\": [{}], \"final_state\": [{}], \"steps\": {}, \"accepted\": {}, \"rejected\": {}, \"rhs_evals\": {}}}",
+        fmt(&times),
+        fmt(&s.x),
+        s.stats.steps,
+        s.stats.accepted,
+        s.stats.rejected,
+        s.stats.rhs_evals
+    );
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let res = match args.first().map(String::as_str) {
+        Some("sim") => sim(&args),
+        Some("wing_rock") if args.len() >= 5 => {
+            let d = WingRock::default();
+            type F = fn(&WingRock, f64, &[f64; 8], &[f64; 5], &[f64; 0], &[f64; 0]) -> [f64; 8];
+            let fp: F = black_box(WingRock::closed_loop_rhs as F);
+            run::<8>(
+                &args,
+                |p| *p,
+                |p| *p,
+                |x| d.closed_loop_rhs(0.0, x, &THETA_WR, &[], &[]),
+                |x| black_box(&d).closed_loop_rhs(0.0, x, black_box(&THETA_WR), &[], &[]),
+                |x| fp(black_box(&d), 0.0, x, black_box(&THETA_WR), &[], &[]),
+            )
+        }
+        Some("boost") if args.len() >= 5 => match BoostLayout::new() {
+            Ok(l) => {
+                let d = Boost::default();
+                let th = l.theta();
+                let r = [YSTAR];
+                type F = fn(&Boost, f64, &[f64; 4], &[f64; 2], &[f64; 0], &[f64; 1]) -> [f64; 4];
+                let fp: F = black_box(Boost::closed_loop_rhs as F);
+                run::<4>(
+                    &args,
+                    |p| l.to_design(p),
+                    |p| l.to_peer(p),
+                    |x| d.closed_loop_rhs(0.0, x, &th, &[], &r),
+                    |x| black_box(&d).closed_loop_rhs(0.0, x, black_box(&th), &[], black_box(&r)),
+                    |x| fp(black_box(&d), 0.0, x, black_box(&th), &[], black_box(&r)),
+                )
+            }
+            Err(e) => Err(e),
+        },
+        _ => Err("usage: generated_timing <wing_rock|boost> <points.bin> <npts> <N> <reps> <mode> | ... eval <out> | sim <reps> <rtol> <atol>".into()),
+    };
+    match res {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("generated_timing: {e}");
+            ExitCode::from(1)
+        }
+    }
+}
