@@ -4,8 +4,8 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use iandi_designs::registry::{Example, Reproduction, SweepOut};
 use iandi_designs::examples;
+use iandi_designs::registry::{Example, Reproduction, SweepOut};
 use iandi_runtime::Recording;
 
 /// A failure of a command, with the exit code it maps to.
@@ -307,8 +307,7 @@ pub fn reproduce_all(
     for name in only {
         find(name)?;
     }
-    std::fs::create_dir_all(out)
-        .map_err(|e| CliError::Io(format!("{}: {e}", out.display())))?;
+    std::fs::create_dir_all(out).map_err(|e| CliError::Io(format!("{}: {e}", out.display())))?;
     let selected: Vec<&'static dyn Example> = examples()
         .into_iter()
         .filter(|e| only.is_empty() || only.iter().any(|n| n == e.name()))

@@ -15,7 +15,10 @@ fn iandi(args: &[&str]) -> (i32, String, String) {
 }
 
 fn names() -> Vec<&'static str> {
-    iandi::designs::examples().iter().map(|e| e.name()).collect()
+    iandi::designs::examples()
+        .iter()
+        .map(|e| e.name())
+        .collect()
 }
 
 #[test]
@@ -119,5 +122,98 @@ fn simulate_writes_csv_and_plot() {
     assert!(text.lines().count() > 10);
     let bytes = std::fs::read(&png).unwrap();
     assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_failing_simulation_exits_3_and_says_when() {
+    let (code, _, err) = iandi(&["simulate", "visual-servo", "--scenario", "singular"]);
+    assert_eq!(code, 3, "{err}");
+    assert!(err.contains("simulation failed"), "{err}");
+    assert!(err.contains("t = "), "the error must say when: {err}");
+    assert!(err.contains("singular"), "{err}");
+}
+
+#[test]
+fn sweep_prints_statistics_and_writes_csv() {
+    let dir = std::env::temp_dir().join(format!("iandi-sweep-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("sweep.csv");
+    let (code, out, err) = iandi(&[
+        "sweep",
+        "wing-rock",
+        "--runs",
+        "16",
+        "--seed",
+        "7",
+        "--quiet",
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{out}\n{err}");
+    assert!(out.contains("16 runs in"), "{out}");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert_eq!(
+        text.lines().count(),
+        17,
+        "header + one row per run:\n{text}"
+    );
+    // Deterministic: the same seed gives the same per-run results.
+    let (code, _, _) = iandi(&[
+        "sweep",
+        "wing-rock",
+        "--runs",
+        "16",
+        "--seed",
+        "7",
+        "--quiet",
+        "--csv",
+        dir.join("again.csv").to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0);
+    assert_eq!(
+        text,
+        std::fs::read_to_string(dir.join("again.csv")).unwrap()
+    );
+    let (code, _, err) = iandi(&["sweep", "example1", "--runs", "4"]);
+    if code != 0 {
+        assert_eq!(code, 2, "{err}");
+        assert!(err.contains("has no sweep"), "{err}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn reproduce_writes_summary_and_figures() {
+    let dir = std::env::temp_dir().join(format!("iandi-repro-{}", std::process::id()));
+    let (code, out, err) = iandi(&[
+        "reproduce",
+        "--out",
+        dir.to_str().unwrap(),
+        "--only",
+        "example1",
+    ]);
+    assert_eq!(code, 0, "{out}\n{err}");
+    let summary = std::fs::read_to_string(dir.join("summary.md")).unwrap();
+    assert!(summary.contains("| example1 |"), "{summary}");
+    assert!(summary.contains("## Figures"), "{summary}");
+    let figures: Vec<_> = std::fs::read_dir(dir.join("example1"))
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| {
+            e.path()
+                .extension()
+                .is_some_and(|x| x == "png" || x == "svg")
+        })
+        .collect();
+    assert!(!figures.is_empty(), "no figure written");
+    let (code, _, err) = iandi(&[
+        "reproduce",
+        "--out",
+        dir.to_str().unwrap(),
+        "--only",
+        "nope",
+    ]);
+    assert_eq!(code, 2, "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }

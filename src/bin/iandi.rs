@@ -45,10 +45,10 @@ enum Command {
         #[arg(long)]
         scenario: Option<String>,
         /// Final time in seconds.
-        #[arg(long, value_parser = cli::positive_f64)]
+        #[arg(long, value_parser = cli::positive_f64, allow_hyphen_values = true)]
         t_end: Option<f64>,
         /// Relative tolerance of the adaptive integrator.
-        #[arg(long, value_parser = cli::positive_f64)]
+        #[arg(long, value_parser = cli::positive_f64, allow_hyphen_values = true)]
         rtol: Option<f64>,
         /// Write the recording as CSV.
         #[arg(long)]
@@ -62,7 +62,7 @@ enum Command {
         /// Example name (see `iandi list`).
         design: String,
         /// Number of runs.
-        #[arg(long, value_parser = cli::positive_usize)]
+        #[arg(long, value_parser = cli::positive_usize, allow_hyphen_values = true)]
         runs: usize,
         /// Seed of the deterministic random draws.
         #[arg(long, default_value_t = 1)]
@@ -92,7 +92,11 @@ fn main() -> ExitCode {
             print!("{}", cli::list_text());
             Ok(())
         }
-        Command::Derive { design, latex, json } => cli::find(&design).map(|ex| {
+        Command::Derive {
+            design,
+            latex,
+            json,
+        } => cli::find(&design).map(|ex| {
             let format = if json {
                 cli::DeriveFormat::Json
             } else if latex {
