@@ -119,7 +119,6 @@ def check_identities(wr, bo, rng):
 
     # Boost: zdot = [[0, -l1 u / C], [1/L, -l2 u / C]] z  (37)
     E, ystar, L, C, R, l1, l2, eps = cl.BOOST_P
-    f = cl.boost_numpy()
     e37 = 0.0
     for _ in range(50):
         il, y, h1, h2 = cl.boost_points(rng, 1)[0]
@@ -133,7 +132,6 @@ def check_identities(wr, bo, rng):
         e37 = max(e37, np.max(np.abs(zdot - want)) / max(1.0, np.max(np.abs(want))))
     out["boost_eq37_zdot_max_rel_err"] = e37
     assert e37 < 1e-10, out
-    _ = f
 
     # Proposition 2: the boost loop regulates y to y* (start-up from rest, averaged model).
     sol = solve_ivp(cl.boost_numpy(), (0, 0.5), cl.BOOST_X0, method="LSODA", rtol=1e-9, atol=1e-9, dense_output=True)

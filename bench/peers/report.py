@@ -187,7 +187,6 @@ def render(r):
         w("")
         w("| loop | Rust code | RUSTFLAGS | mode | median ns | spread ns | ÷ CasADi C (paired, median [q1–q3]) |")
         w("|---|---|---|---|---|---|---|")
-        cmap = {"const": ("const", "direct"), "param": ("param", "direct"), "indirect": ("param", "indirect")}
         code = {"wing_rock": ("wing_rock", "careful (γ terms cancelled)"), "wing_rock_literal": ("wing_rock", "literal transcription"), "boost": ("boost", "as (36)")}
         for flav, fr in hr.items():
             for system, row in fr.items():
