@@ -53,7 +53,7 @@ pub enum ExprKind {
     /// Integer literal (exact).
     Int(i64),
     /// Floating literal: value and source text.
-    Float(f64, String),
+    Float(f64, #[allow(dead_code)] String),
     Name(String),
     Neg(Box<Expr>),
     Bin(BinOp, Box<Expr>, Box<Expr>),
@@ -133,7 +133,10 @@ pub struct Named {
 pub enum ControlLaw {
     Closed(Expr),
     /// `solving lhs = rhs` (lhs usually `der(zeta)`).
-    Solving { lhs: Expr, rhs: Expr },
+    Solving {
+        lhs: Expr,
+        rhs: Expr,
+    },
 }
 
 #[derive(Clone, Debug)]

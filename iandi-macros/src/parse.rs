@@ -81,7 +81,10 @@ fn parse_item(input: ParseStream, d: &mut Design, item_no: usize) -> syn::Result
         let _: Token![struct] = input.parse()?;
         let name: Ident = input.parse()?;
         input.parse::<Token![;]>().map_err(|e| {
-            syn::Error::new(e.span(), "expected `;` after the struct name: `pub struct Name;`")
+            syn::Error::new(
+                e.span(),
+                "expected `;` after the struct name: `pub struct Name;`",
+            )
         })?;
         if let Some((_, sp)) = &d.name {
             let mut e = syn::Error::new(name.span(), "a design! block declares one struct");
@@ -114,7 +117,12 @@ fn parse_item(input: ParseStream, d: &mut Design, item_no: usize) -> syn::Result
     }
     let kw: Ident = match input.call(Ident::parse_any) {
         Ok(k) => k,
-        Err(e) => return Err(syn::Error::new(e.span(), format!("expected an item: {ITEM_WORDS}"))),
+        Err(e) => {
+            return Err(syn::Error::new(
+                e.span(),
+                format!("expected an item: {ITEM_WORDS}"),
+            ))
+        }
     };
     match kw.to_string().as_str() {
         "state" | "unmeasured" => {
@@ -173,29 +181,31 @@ fn parse_item(input: ParseStream, d: &mut Design, item_no: usize) -> syn::Result
                 break;
             }
         },
-        "known" | "gain" => loop {
-            let name: Ident = input.parse()?;
-            let _: Token![=] = input.parse().map_err(|e| {
+        "known" | "gain" => {
+            loop {
+                let name: Ident = input.parse()?;
+                let _: Token![=] = input.parse().map_err(|e| {
                 syn::Error::new(
                     e.span(),
                     format!("expected `= value`: `{kw} {name} = 1.0;` (a default value is required)"),
                 )
             })?;
-            let value = parse_expr(input)?;
-            let c = Const {
-                name: name.to_string(),
-                sp: sp_of(name.span()),
-                value,
-            };
-            if kw == "known" {
-                d.knowns.push(c);
-            } else {
-                d.gains.push(c);
+                let value = parse_expr(input)?;
+                let c = Const {
+                    name: name.to_string(),
+                    sp: sp_of(name.span()),
+                    value,
+                };
+                if kw == "known" {
+                    d.knowns.push(c);
+                } else {
+                    d.gains.push(c);
+                }
+                if end_or_comma(input)? {
+                    break;
+                }
             }
-            if end_or_comma(input)? {
-                break;
-            }
-        },
+        }
         "reference" => loop {
             let decl = parse_decl(input)?;
             let mut order = 0;
@@ -216,7 +226,10 @@ fn parse_item(input: ParseStream, d: &mut Design, item_no: usize) -> syn::Result
             let content;
             let brace = syn::braced!(content in input);
             if d.plant_sp.is_some() {
-                return Err(syn::Error::new(kw.span(), "only one `plant { ... }` block is allowed"));
+                return Err(syn::Error::new(
+                    kw.span(),
+                    "only one `plant { ... }` block is allowed",
+                ));
             }
             d.plant_sp = Some(Sp::one(kw.span()).to(Sp::one(brace.span.close())));
             let mut errs: Vec<syn::Error> = Vec::new();
@@ -309,12 +322,15 @@ fn parse_decl(input: ParseStream) -> syn::Result<Decl> {
     let len = if input.peek(syn::token::Bracket) {
         let content;
         let br = syn::bracketed!(content in input);
-        let lit: syn::LitInt = content.parse().map_err(|e| {
-            syn::Error::new(e.span(), "expected a vector length: `x[2]`")
-        })?;
+        let lit: syn::LitInt = content
+            .parse()
+            .map_err(|e| syn::Error::new(e.span(), "expected a vector length: `x[2]`"))?;
         let n = lit.base10_parse::<usize>()?;
         if n == 0 || n > 64 {
-            return Err(syn::Error::new(lit.span(), "vector length must be between 1 and 64"));
+            return Err(syn::Error::new(
+                lit.span(),
+                "vector length must be between 1 and 64",
+            ));
         }
         sp = sp.to(sp_of(br.span.close()));
         Some(n)
@@ -433,16 +449,16 @@ fn consume_op(input: ParseStream, op: Result<BinOp, CmpOp>) -> syn::Result<Span>
 
 fn parse_bp(input: ParseStream, min_bp: u8) -> syn::Result<Expr> {
     let mut lhs = parse_prefix(input)?;
-    loop {
-        let Some((lbp, rbp, op)) = peek_binop(input) else {
-            break;
-        };
+    while let Some((lbp, rbp, op)) = peek_binop(input) {
         if lbp < min_bp {
             break;
         }
         let op_span = consume_op(input, op)?;
         if input.is_empty() || input.peek(Token![;]) || input.peek(Token![,]) {
-            return Err(syn::Error::new(op_span, "expected an operand after the operator"));
+            return Err(syn::Error::new(
+                op_span,
+                "expected an operand after the operator",
+            ));
         }
         let rhs = parse_bp(input, rbp)?;
         let sp = lhs.sp.to(rhs.sp);
@@ -481,7 +497,10 @@ fn parse_prefix(input: ParseStream) -> syn::Result<Expr> {
     }
     if input.peek(Token![+]) {
         let p: Token![+] = input.parse()?;
-        return Err(syn::Error::new(p.span, "unary `+` is not needed: remove it"));
+        return Err(syn::Error::new(
+            p.span,
+            "unary `+` is not needed: remove it",
+        ));
     }
     let prim = parse_primary(input)?;
     parse_postfix(input, prim)
@@ -492,7 +511,10 @@ fn parse_postfix(input: ParseStream, mut e: Expr) -> syn::Result<Expr> {
         let content;
         let br = syn::bracketed!(content in input);
         let lit: syn::LitInt = content.parse().map_err(|err| {
-            syn::Error::new(err.span(), "an index must be a non-negative integer literal: `v[0]`")
+            syn::Error::new(
+                err.span(),
+                "an index must be a non-negative integer literal: `v[0]`",
+            )
         })?;
         let idx = lit.base10_parse::<usize>()?;
         if !content.is_empty() {
@@ -550,7 +572,10 @@ fn parse_primary(input: ParseStream) -> syn::Result<Expr> {
                 if !i.suffix().is_empty() && i.suffix() != "f64" {
                     return Err(syn::Error::new(
                         i.span(),
-                        format!("numbers are plain reals: remove the suffix `{}`", i.suffix()),
+                        format!(
+                            "numbers are plain reals: remove the suffix `{}`",
+                            i.suffix()
+                        ),
                     ));
                 }
                 if i.suffix() == "f64" {
@@ -572,7 +597,10 @@ fn parse_primary(input: ParseStream) -> syn::Result<Expr> {
                 if !f.suffix().is_empty() && f.suffix() != "f64" {
                     return Err(syn::Error::new(
                         f.span(),
-                        format!("numbers are plain reals: remove the suffix `{}`", f.suffix()),
+                        format!(
+                            "numbers are plain reals: remove the suffix `{}`",
+                            f.suffix()
+                        ),
                     ));
                 }
                 let v = f.base10_parse::<f64>()?;

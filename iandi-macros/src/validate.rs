@@ -55,7 +55,9 @@ impl Kind {
     fn noun(&self) -> &'static str {
         match self {
             Kind::State { measured: true, .. } => "measured state",
-            Kind::State { measured: false, .. } => "unmeasured state",
+            Kind::State {
+                measured: false, ..
+            } => "unmeasured state",
             Kind::Input { .. } => "input",
             Kind::Unknown { .. } => "unknown parameter",
             Kind::Uncertain { .. } => "uncertain constant",
@@ -80,14 +82,21 @@ pub struct Read {
 
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum ReadKind {
-    State { measured: bool },
+    State {
+        measured: bool,
+    },
     Input,
     Unknown,
-    Uncertain { nominal: String },
+    Uncertain {
+        nominal: String,
+    },
     Nominal,
     Gain,
     /// Reference at derivative level k.
-    Reference { level: usize, order: usize },
+    Reference {
+        level: usize,
+        order: usize,
+    },
     Est,
     Der,
 }
@@ -130,8 +139,6 @@ impl Ctx {
 /// The result of validation: the symbol table, shapes of lets/manifolds, groups.
 pub struct Checked {
     pub kinds: BTreeMap<String, Kind>,
-    pub let_shapes: BTreeMap<String, Shape>,
-    pub manifold_shapes: BTreeMap<String, Shape>,
 }
 
 struct V<'a> {
@@ -156,21 +163,7 @@ pub fn validate(d: &Design) -> Result<Checked, Vec<syn::Error>> {
     };
     v.run();
     if v.errors.is_empty() {
-        let let_shapes = d
-            .lets
-            .iter()
-            .filter_map(|l| v.defs.get(&l.name).map(|(s, _)| (l.name.clone(), *s)))
-            .collect();
-        let manifold_shapes = d
-            .manifolds
-            .iter()
-            .filter_map(|l| v.defs.get(&l.name).map(|(s, _)| (l.name.clone(), *s)))
-            .collect();
-        Ok(Checked {
-            kinds: v.kinds,
-            let_shapes,
-            manifold_shapes,
-        })
+        Ok(Checked { kinds: v.kinds })
     } else {
         Err(v.errors)
     }
@@ -210,14 +203,17 @@ impl<'a> V<'a> {
         if function_arity(name).is_some() {
             self.err(
                 sp,
-                format!("`{name}` is a built-in function of the design language; choose another name"),
+                format!(
+                    "`{name}` is a built-in function of the design language; choose another name"
+                ),
             );
             return;
         }
         if let Some(prev) = self.kinds.get(name) {
             let noun = prev.noun();
             let psp = self.decl_sp[name];
-            let msg = format!("`{name}` is already declared (as {noun}); every name must be unique");
+            let msg =
+                format!("`{name}` is already declared (as {noun}); every name must be unique");
             if self.seen.insert(msg.clone()) {
                 let mut e = sp.error(msg);
                 e.combine(psp.error(format!("`{name}` first declared here")));
@@ -289,14 +285,25 @@ impl<'a> V<'a> {
             self.declare(&o.name, o.sp, Kind::Output);
         }
         // Generated element names must not clash (`x[0]` is the symbol `x_0`).
-        for (decl, _) in &d.states {
+        let vector_decls: Vec<&Decl> = d
+            .states
+            .iter()
+            .map(|(s, _)| s)
+            .chain(d.inputs.iter().map(|i| &i.decl))
+            .chain(&d.unknowns)
+            .chain(d.references.iter().map(|r| &r.decl))
+            .collect();
+        for decl in vector_decls {
             if let Some(n) = decl.len {
                 for i in 0..n {
                     let gen = format!("{}_{i}", decl.name);
                     if let Some(sp) = self.decl_sp.get(&gen).copied() {
                         self.err(
                             sp,
-                            format!("`{gen}` clashes with element {i} of the vector `{}`; rename it", decl.name),
+                            format!(
+                                "`{gen}` clashes with element {i} of the vector `{}`; rename it",
+                                decl.name
+                            ),
                         );
                     }
                 }
@@ -314,11 +321,19 @@ impl<'a> V<'a> {
         // lets and manifolds in item order (a definition may use earlier ones only).
         let mut order: Vec<(usize, bool, usize)> = Vec::new();
         for (i, l) in d.lets.iter().enumerate() {
-            let pos = d.item_index.iter().position(|(n, _)| *n == l.name).unwrap_or(0);
+            let pos = d
+                .item_index
+                .iter()
+                .position(|(n, _)| *n == l.name)
+                .unwrap_or(0);
             order.push((pos, true, i));
         }
         for (i, m) in d.manifolds.iter().enumerate() {
-            let pos = d.item_index.iter().position(|(n, _)| *n == m.name).unwrap_or(0);
+            let pos = d
+                .item_index
+                .iter()
+                .position(|(n, _)| *n == m.name)
+                .unwrap_or(0);
             order.push((pos, false, i));
         }
         order.sort();
@@ -345,7 +360,10 @@ impl<'a> V<'a> {
                     let mut reads = Vec::new();
                     if let Some(s) = self.shape(b, Ctx::Bound, &mut reads, 0) {
                         if s != Shape::Scalar {
-                            self.err(b.sp, format!("an input bound must be a scalar, found {}", s.describe()));
+                            self.err(
+                                b.sp,
+                                format!("an input bound must be a scalar, found {}", s.describe()),
+                            );
                         }
                     }
                 }
@@ -358,7 +376,12 @@ impl<'a> V<'a> {
         for o in &d.outputs {
             let mut reads = Vec::new();
             self.shape(&o.value, Ctx::Output, &mut reads, 0);
-            self.check_reads(&reads, Ctx::Output, &format!("the output `{}`", o.name), None);
+            self.check_reads(
+                &reads,
+                Ctx::Output,
+                &format!("the output `{}`", o.name),
+                None,
+            );
         }
     }
 
@@ -366,7 +389,10 @@ impl<'a> V<'a> {
         let mut reads = Vec::new();
         if let Some(s) = self.shape(e, Ctx::Value, &mut reads, 0) {
             if s != Shape::Scalar {
-                self.err(e.sp, format!("a default value must be a number, found {}", s.describe()));
+                self.err(
+                    e.sp,
+                    format!("a default value must be a number, found {}", s.describe()),
+                );
             }
         }
     }
@@ -414,11 +440,17 @@ impl<'a> V<'a> {
                 (None, l) => Shape::from_len(l),
                 (Some(i), Some(n)) if i < n => Shape::Scalar,
                 (Some(i), Some(n)) => {
-                    self.err(eq.lhs_sp, format!("index {i} out of range: `{}` has {n} elements", eq.state));
+                    self.err(
+                        eq.lhs_sp,
+                        format!("index {i} out of range: `{}` has {n} elements", eq.state),
+                    );
                     continue;
                 }
                 (Some(_), None) => {
-                    self.err(eq.lhs_sp, format!("`{}` is a scalar state and cannot be indexed", eq.state));
+                    self.err(
+                        eq.lhs_sp,
+                        format!("`{}` is a scalar state and cannot be indexed", eq.state),
+                    );
                     continue;
                 }
             };
@@ -437,7 +469,10 @@ impl<'a> V<'a> {
             if dup {
                 self.err(
                     eq.lhs_sp,
-                    format!("second plant equation for `{}`: each state has exactly one", eq.state),
+                    format!(
+                        "second plant equation for `{}`: each state has exactly one",
+                        eq.state
+                    ),
                 );
             }
             let mut reads = Vec::new();
@@ -454,7 +489,12 @@ impl<'a> V<'a> {
                     );
                 }
             }
-            self.check_reads(&reads, Ctx::Plant, &format!("the plant equation of `{}`", eq.state), None);
+            self.check_reads(
+                &reads,
+                Ctx::Plant,
+                &format!("the plant equation of `{}`", eq.state),
+                None,
+            );
         }
         for (decl, _) in &d.states {
             let cov = &covered[&decl.name];
@@ -513,7 +553,11 @@ impl<'a> V<'a> {
                     continue;
                 }
                 let expected = Shape::from_len(*len);
-                let ctx = if word == "beta" { Ctx::Beta } else { Ctx::Update };
+                let ctx = if word == "beta" {
+                    Ctx::Beta
+                } else {
+                    Ctx::Update
+                };
                 let mut reads = Vec::new();
                 if let Some(s) = self.shape(&b.value, ctx, &mut reads, 0) {
                     if s != expected {
@@ -536,7 +580,9 @@ impl<'a> V<'a> {
             if !d.betas.iter().any(|b| b.name == *name) {
                 self.err(
                     *sp,
-                    format!("{noun} `{name}` is estimated and needs `beta {name} = ...;` (β may be 0)"),
+                    format!(
+                        "{noun} `{name}` is estimated and needs `beta {name} = ...;` (β may be 0)"
+                    ),
                 );
             }
         }
@@ -551,7 +597,13 @@ impl<'a> V<'a> {
                     Some(k) => format!("`{}` is {} {}", c.input, article(k.noun()), k.noun()),
                     None => format!("`{}` is not declared", c.input),
                 };
-                self.err(c.sp, format!("`control {}`: {what}; control laws are given for inputs (`input {};`)", c.input, c.input));
+                self.err(
+                    c.sp,
+                    format!(
+                        "`control {}`: {what}; control laws are given for inputs (`input {};`)",
+                        c.input, c.input
+                    ),
+                );
                 continue;
             };
             if let Some(prev) = seen.insert(c.input.clone(), c.sp) {
@@ -572,7 +624,12 @@ impl<'a> V<'a> {
                         if s != expected {
                             self.err(
                                 e.sp,
-                                format!("{what} is {}, but `{}` is {}", s.describe(), c.input, expected.describe()),
+                                format!(
+                                    "{what} is {}, but `{}` is {}",
+                                    s.describe(),
+                                    c.input,
+                                    expected.describe()
+                                ),
                             );
                         }
                     }
@@ -716,7 +773,13 @@ impl<'a> V<'a> {
 
     /// Shape of `e` (None: an error was reported); collects reads into `reads`.
     /// `der_level`: how many `der()` enclose this expression.
-    fn shape(&mut self, e: &Expr, ctx: Ctx, reads: &mut Vec<Read>, der_level: usize) -> Option<Shape> {
+    fn shape(
+        &mut self,
+        e: &Expr,
+        ctx: Ctx,
+        reads: &mut Vec<Read>,
+        der_level: usize,
+    ) -> Option<Shape> {
         use Shape::*;
         match &e.kind {
             ExprKind::Int(_) | ExprKind::Float(..) => Some(Scalar),
@@ -739,12 +802,15 @@ impl<'a> V<'a> {
                         if sa == sb {
                             Some(sa)
                         } else {
-                            bad(self, format!(
-                                "cannot {} {} and {}",
-                                if *op == BinOp::Add { "add" } else { "subtract" },
-                                sa.describe(),
-                                sb.describe()
-                            ))
+                            bad(
+                                self,
+                                format!(
+                                    "cannot {} {} and {}",
+                                    if *op == BinOp::Add { "add" } else { "subtract" },
+                                    sa.describe(),
+                                    sb.describe()
+                                ),
+                            )
                         }
                     }
                     BinOp::Mul => match (sa, sb) {
@@ -757,14 +823,31 @@ impl<'a> V<'a> {
                             let _ = r2;
                             Some(Matrix(r, c2))
                         }
-                        (Vector(_), Vector(_)) => bad(self, "cannot multiply two vectors: use `dot(a, b)` for the inner product".into()),
-                        _ => bad(self, format!("cannot multiply {} by {}: dimensions do not match", sa.describe(), sb.describe())),
+                        (Vector(_), Vector(_)) => bad(
+                            self,
+                            "cannot multiply two vectors: use `dot(a, b)` for the inner product"
+                                .into(),
+                        ),
+                        _ => bad(
+                            self,
+                            format!(
+                                "cannot multiply {} by {}: dimensions do not match",
+                                sa.describe(),
+                                sb.describe()
+                            ),
+                        ),
                     },
                     BinOp::Div => {
                         if sb == Scalar {
                             Some(sa)
                         } else {
-                            bad(self, format!("cannot divide by {}: only division by a scalar is defined", sb.describe()))
+                            bad(
+                                self,
+                                format!(
+                                    "cannot divide by {}: only division by a scalar is defined",
+                                    sb.describe()
+                                ),
+                            )
                         }
                     }
                     BinOp::Pow => {
@@ -788,7 +871,14 @@ impl<'a> V<'a> {
                         None
                     }
                     Vector(n) | Matrix(n, _) if *i >= n => {
-                        self.err(*isp, format!("index {i} out of range for {} (valid: 0..={})", s.describe(), n - 1));
+                        self.err(
+                            *isp,
+                            format!(
+                                "index {i} out of range for {} (valid: 0..={})",
+                                s.describe(),
+                                n - 1
+                            ),
+                        );
                         None
                     }
                     Vector(_) => Some(Scalar),
@@ -796,7 +886,10 @@ impl<'a> V<'a> {
                 }
             }
             ExprKind::List(items) => {
-                let shapes: Vec<Option<Shape>> = items.iter().map(|it| self.shape(it, ctx, reads, der_level)).collect();
+                let shapes: Vec<Option<Shape>> = items
+                    .iter()
+                    .map(|it| self.shape(it, ctx, reads, der_level))
+                    .collect();
                 let shapes: Vec<Shape> = shapes.into_iter().collect::<Option<_>>()?;
                 if shapes.iter().all(|s| *s == Scalar) {
                     Some(Vector(items.len()))
@@ -804,7 +897,10 @@ impl<'a> V<'a> {
                     if shapes.iter().all(|s| *s == Vector(c)) {
                         Some(Matrix(items.len(), c))
                     } else {
-                        self.err(e.sp, "matrix rows must all be vectors of the same length".into());
+                        self.err(
+                            e.sp,
+                            "matrix rows must all be vectors of the same length".into(),
+                        );
                         None
                     }
                 } else {
@@ -812,11 +908,20 @@ impl<'a> V<'a> {
                     None
                 }
             }
-            ExprKind::Call(f, nsp, args) => self.call_shape(f, *nsp, args, e, ctx, reads, der_level),
+            ExprKind::Call(f, nsp, args) => {
+                self.call_shape(f, *nsp, args, e, ctx, reads, der_level)
+            }
         }
     }
 
-    fn name_shape(&mut self, n: &str, sp: Sp, ctx: Ctx, reads: &mut Vec<Read>, der_level: usize) -> Option<Shape> {
+    fn name_shape(
+        &mut self,
+        n: &str,
+        sp: Sp,
+        ctx: Ctx,
+        reads: &mut Vec<Read>,
+        der_level: usize,
+    ) -> Option<Shape> {
         let Some(kind) = self.kinds.get(n).cloned() else {
             let cands: Vec<&str> = self.kinds.keys().map(|s| s.as_str()).collect();
             let hint = match closest(n, cands.into_iter()) {
@@ -831,7 +936,13 @@ impl<'a> V<'a> {
             self.err(sp, format!("cannot find `{n}` in this design{hint}{fhint}"));
             return None;
         };
-        let push = |reads: &mut Vec<Read>, what| reads.push(Read { what, name: n.to_string(), sp });
+        let push = |reads: &mut Vec<Read>, what| {
+            reads.push(Read {
+                what,
+                name: n.to_string(),
+                sp,
+            })
+        };
         Some(match kind {
             Kind::State { measured, len } => {
                 push(reads, ReadKind::State { measured });
@@ -862,12 +973,21 @@ impl<'a> V<'a> {
                 Shape::Scalar
             }
             Kind::Reference { len, order } => {
-                push(reads, ReadKind::Reference { level: der_level, order });
+                push(
+                    reads,
+                    ReadKind::Reference {
+                        level: der_level,
+                        order,
+                    },
+                );
                 Shape::from_len(len)
             }
             Kind::Let | Kind::Manifold => {
                 let Some((shape, inner)) = self.defs.get(n).cloned() else {
-                    self.err(sp, format!("`{n}` is used before it is defined; move its definition up"));
+                    self.err(
+                        sp,
+                        format!("`{n}` is used before it is defined; move its definition up"),
+                    );
                     return None;
                 };
                 if ctx != Ctx::Let {
@@ -900,7 +1020,12 @@ impl<'a> V<'a> {
                 shape
             }
             Kind::Output => {
-                self.err(sp, format!("`{n}` is an output; outputs are reported, not used in other expressions"));
+                self.err(
+                    sp,
+                    format!(
+                        "`{n}` is an output; outputs are reported, not used in other expressions"
+                    ),
+                );
                 return None;
             }
         })
@@ -931,7 +1056,10 @@ impl<'a> V<'a> {
             };
             self.err(
                 nsp,
-                format!("unknown function `{f}`{also}; {hint}known functions: {}", names.join(", ")),
+                format!(
+                    "unknown function `{f}`{also}; {hint}known functions: {}",
+                    names.join(", ")
+                ),
             );
             return None;
         };
@@ -945,8 +1073,16 @@ impl<'a> V<'a> {
                     return None;
                 };
                 match self.kinds.get(g).cloned() {
-                    Some(Kind::Unknown { len }) | Some(Kind::State { measured: false, len }) => {
-                        reads.push(Read { what: ReadKind::Est, name: g.clone(), sp: args[0].sp });
+                    Some(Kind::Unknown { len })
+                    | Some(Kind::State {
+                        measured: false,
+                        len,
+                    }) => {
+                        reads.push(Read {
+                            what: ReadKind::Est,
+                            name: g.clone(),
+                            sp: args[0].sp,
+                        });
                         Some(Shape::from_len(len))
                     }
                     Some(k) => {
@@ -963,7 +1099,10 @@ impl<'a> V<'a> {
                 }
             }
             "der" | "der2" => {
-                if matches!(ctx, Ctx::Plant | Ctx::Beta | Ctx::Value | Ctx::Bound | Ctx::Update) {
+                if matches!(
+                    ctx,
+                    Ctx::Plant | Ctx::Beta | Ctx::Value | Ctx::Bound | Ctx::Update
+                ) {
                     self.err(nsp, format!("`{f}(..)` is not allowed in {}", ctx.what()));
                     return None;
                 }
@@ -975,9 +1114,13 @@ impl<'a> V<'a> {
                 }
                 let lvl = if f == "der2" {
                     match &args[0].kind {
-                        ExprKind::Name(r) if matches!(self.kinds.get(r), Some(Kind::Reference { .. })) => {}
+                        ExprKind::Name(r)
+                            if matches!(self.kinds.get(r), Some(Kind::Reference { .. })) => {}
                         _ => {
-                            self.err(args[0].sp, "`der2(..)` applies to a reference name: `der2(xs)`".into());
+                            self.err(
+                                args[0].sp,
+                                "`der2(..)` applies to a reference name: `der2(xs)`".into(),
+                            );
                             return None;
                         }
                     }
@@ -987,26 +1130,37 @@ impl<'a> V<'a> {
                 };
                 let of_reference = matches!(&args[0].kind, ExprKind::Name(r) if matches!(self.kinds.get(r), Some(Kind::Reference { .. })));
                 if !of_reference {
-                    reads.push(Read { what: ReadKind::Der, name: "der".into(), sp: nsp });
+                    reads.push(Read {
+                        what: ReadKind::Der,
+                        name: "der".into(),
+                        sp: nsp,
+                    });
                 }
                 self.shape(&args[0], ctx, reads, der_level + lvl)
             }
             "diff" | "integrate" => {
                 let s = self.shape(&args[0], ctx, reads, der_level);
                 let ok = match &args[1].kind {
-                    ExprKind::Name(x) => match self.kinds.get(x) {
-                        Some(Kind::State { measured: true, len: None }) => true,
-                        Some(Kind::Let) if f == "integrate" => {
-                            if self.defs.get(x).map(|d| d.0) != Some(Scalar) {
-                                self.err(args[1].sp, format!("`integrate(.., {x})`: `{x}` must be a scalar expression"));
-                                return None;
+                    ExprKind::Name(x) => {
+                        match self.kinds.get(x) {
+                            Some(Kind::State {
+                                measured: true,
+                                len: None,
+                            }) => true,
+                            Some(Kind::Let) if f == "integrate" => {
+                                if self.defs.get(x).map(|d| d.0) != Some(Scalar) {
+                                    self.err(args[1].sp, format!("`integrate(.., {x})`: `{x}` must be a scalar expression"));
+                                    return None;
+                                }
+                                true
                             }
-                            true
+                            _ => false,
                         }
-                        _ => false,
-                    },
+                    }
                     ExprKind::Index(inner, i, _) => match &inner.kind {
-                        ExprKind::Name(x) => matches!(self.kinds.get(x), Some(Kind::State { measured: true, len: Some(n) }) if i < n),
+                        ExprKind::Name(x) => {
+                            matches!(self.kinds.get(x), Some(Kind::State { measured: true, len: Some(n) }) if i < n)
+                        }
                         _ => false,
                     },
                     _ => false,
@@ -1023,7 +1177,11 @@ impl<'a> V<'a> {
             }
             "ite" => {
                 let ExprKind::Cmp(_, a, b) = &args[0].kind else {
-                    self.err(args[0].sp, "the first argument of `ite` is a comparison: `ite(a < b, then, else)`".into());
+                    self.err(
+                        args[0].sp,
+                        "the first argument of `ite` is a comparison: `ite(a < b, then, else)`"
+                            .into(),
+                    );
                     return None;
                 };
                 let sa = self.shape(a, ctx, reads, der_level);
@@ -1031,7 +1189,10 @@ impl<'a> V<'a> {
                 for (x, s) in [(a, sa), (b, sb)] {
                     if let Some(s) = s {
                         if s != Scalar {
-                            self.err(x.sp, format!("comparisons are between scalars, found {}", s.describe()));
+                            self.err(
+                                x.sp,
+                                format!("comparisons are between scalars, found {}", s.describe()),
+                            );
                         }
                     }
                 }
@@ -1039,7 +1200,14 @@ impl<'a> V<'a> {
                 let el = self.shape(&args[2], ctx, reads, der_level);
                 let (t, el) = (t?, el?);
                 if t != el {
-                    self.err(e.sp, format!("the branches of `ite` differ in shape: {} and {}", t.describe(), el.describe()));
+                    self.err(
+                        e.sp,
+                        format!(
+                            "the branches of `ite` differ in shape: {} and {}",
+                            t.describe(),
+                            el.describe()
+                        ),
+                    );
                     return None;
                 }
                 Some(t)
@@ -1047,25 +1215,36 @@ impl<'a> V<'a> {
             "eye" => match &args[0].kind {
                 ExprKind::Int(n) if *n >= 1 && *n <= 16 => Some(Matrix(*n as usize, *n as usize)),
                 _ => {
-                    self.err(args[0].sp, "`eye(n)` takes an integer literal 1..=16".into());
+                    self.err(
+                        args[0].sp,
+                        "`eye(n)` takes an integer literal 1..=16".into(),
+                    );
                     None
                 }
             },
             _ => {
-                let shapes: Vec<Option<Shape>> = args.iter().map(|a| self.shape(a, ctx, reads, der_level)).collect();
+                let shapes: Vec<Option<Shape>> = args
+                    .iter()
+                    .map(|a| self.shape(a, ctx, reads, der_level))
+                    .collect();
                 let shapes: Vec<Shape> = shapes.into_iter().collect::<Option<_>>()?;
                 match f {
-                    "dot" => match (shapes[0], shapes[1]) {
-                        (Vector(a), Vector(b)) if a == b => Some(Scalar),
-                        (a, b) => {
-                            self.err(e.sp, format!("`dot` needs two vectors of the same length, found {} and {}", a.describe(), b.describe()));
-                            None
+                    "dot" => {
+                        match (shapes[0], shapes[1]) {
+                            (Vector(a), Vector(b)) if a == b => Some(Scalar),
+                            (a, b) => {
+                                self.err(e.sp, format!("`dot` needs two vectors of the same length, found {} and {}", a.describe(), b.describe()));
+                                None
+                            }
                         }
-                    },
+                    }
                     "norm" | "norm2" => match shapes[0] {
                         Vector(_) => Some(Scalar),
                         s => {
-                            self.err(args[0].sp, format!("`{f}` takes a vector, found {}", s.describe()));
+                            self.err(
+                                args[0].sp,
+                                format!("`{f}` takes a vector, found {}", s.describe()),
+                            );
                             None
                         }
                     },
@@ -1086,14 +1265,20 @@ impl<'a> V<'a> {
                     "skew" => match shapes[0] {
                         Vector(3) => Some(Matrix(3, 3)),
                         s => {
-                            self.err(args[0].sp, format!("`skew(w)` takes a 3-vector, found {}", s.describe()));
+                            self.err(
+                                args[0].sp,
+                                format!("`skew(w)` takes a 3-vector, found {}", s.describe()),
+                            );
                             None
                         }
                     },
                     _ => {
                         for (a, s) in args.iter().zip(&shapes) {
                             if *s != Scalar {
-                                self.err(a.sp, format!("`{f}` takes scalar arguments, found {}", s.describe()));
+                                self.err(
+                                    a.sp,
+                                    format!("`{f}` takes scalar arguments, found {}", s.describe()),
+                                );
                                 return None;
                             }
                         }

@@ -91,11 +91,19 @@ pub trait Design {
     /// The measured part of the plant state.
     fn measure(x: &Self::State) -> Self::Measured;
     /// `θ̂ + β(y, r)`: the estimate every law uses.
-    fn estimate(&self, y: &Self::Measured, theta_hat: &Self::Estimate, r: &Self::Reference)
-        -> Self::Estimate;
+    fn estimate(
+        &self,
+        y: &Self::Measured,
+        theta_hat: &Self::Estimate,
+        r: &Self::Reference,
+    ) -> Self::Estimate;
     /// The control law `u(y, θ̂, r)`.
-    fn control(&self, y: &Self::Measured, theta_hat: &Self::Estimate, r: &Self::Reference)
-        -> Self::Input;
+    fn control(
+        &self,
+        y: &Self::Measured,
+        theta_hat: &Self::Estimate,
+        r: &Self::Reference,
+    ) -> Self::Input;
     /// The update law `w = θ̂̇`.
     fn update(
         &self,

@@ -1,0 +1,8 @@
+iandi_runtime::design! {
+    state x;
+    input u;
+    gain k = 1.0;
+    plant { der(x) = u; }
+    control u = -k * x;
+}
+fn main() {}
