@@ -332,9 +332,53 @@ fn reproduce_writes_the_figures_and_measures_every_claim() {
     assert_eq!(out.claims.len(), 7);
     for c in &out.claims {
         assert_eq!(c.example, "visual-servo");
-        assert!(c.measured.chars().any(|ch| ch.is_ascii_digit()), "{}", c.measured);
+        assert!(
+            c.measured.chars().any(|ch| ch.is_ascii_digit()),
+            "{}",
+            c.measured
+        );
         // every claim holds except (29) with the sign as printed
-        assert_eq!(c.pass, !c.claim.contains("as printed"), "{}: {}", c.claim, c.measured);
+        assert_eq!(
+            c.pass,
+            !c.claim.contains("as printed"),
+            "{}: {}",
+            c.claim,
+            c.measured
+        );
     }
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn sweep_is_deterministic_and_every_positive_camera_angle_converges() {
+    let ex = VisualServoExample;
+    let a = ex.sweep(40, 11, false).expect("has a sweep").expect("runs");
+    let b = ex.sweep(40, 11, false).expect("has a sweep").expect("runs");
+    assert_eq!(a.rows.len(), 40);
+    assert_eq!(a.metrics.len(), a.rows[0].len());
+    let col = |n: &str| a.metrics.iter().position(|m| m == n).expect("metric");
+    let (th, sing, fin) = (col("theta"), col("singular"), col("final_err"));
+    for (ra, rb) in a.rows.iter().zip(&b.rows) {
+        // bit-identical, NaN for NaN
+        assert!(ra.iter().zip(rb).all(|(x, y)| x.to_bits() == y.to_bits()));
+    }
+    let mut positive = 0;
+    for r in &a.rows {
+        if r[sing] == 1.0 {
+            // a run stopped at a singular configuration has no error metrics
+            assert!(r[fin].is_nan());
+        } else {
+            assert_eq!(r[sing], 0.0);
+            assert!(r[fin] < 1e-3, "final error {} at theta = {}", r[fin], r[th]);
+        }
+        if r[th] > 0.0 {
+            positive += 1;
+            assert_eq!(
+                r[sing], 0.0,
+                "theta = {} reached a singular configuration",
+                r[th]
+            );
+        }
+    }
+    assert!(positive > 10, "{positive} draws with theta > 0");
 }

@@ -11,7 +11,7 @@ use super::laws::ServoController;
 use super::sim::{scenario, scenarios, simulate_image, simulate_robot, Scenario};
 use super::VisualServo;
 use crate::registry::{
-    Claim, Example, ExampleError, FigureOut, Reproduction, RunOptions, ScenarioInfo,
+    Claim, Example, ExampleError, FigureOut, Reproduction, RunOptions, ScenarioInfo, SweepOut,
 };
 
 const NAME: &str = "visual-servo";
@@ -127,6 +127,10 @@ impl Example for VisualServoExample {
             message: format!("visual-servo has no scenario `{name}`"),
         })?;
         simulate_robot(&sc, controller(sc.a_m), opts.rtol, opts.t_end)
+    }
+
+    fn sweep(&self, runs: usize, seed: u64, progress: bool) -> Option<Result<SweepOut, SimError>> {
+        Some(super::sweep::monte_carlo(runs, seed, progress))
     }
 
     fn reproduce(&self, out_dir: &Path) -> Result<Reproduction, ExampleError> {

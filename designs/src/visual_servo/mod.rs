@@ -27,6 +27,7 @@ pub mod loops;
 pub mod reference;
 pub mod robot;
 pub mod sim;
+pub mod sweep;
 
 pub use design::*;
 pub use example::VisualServoExample;
