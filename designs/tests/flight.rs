@@ -408,6 +408,22 @@ fn estimates_start_at_zero_and_stay_bounded() {
 #[test]
 #[ignore]
 fn reproduce_full_plan() {
+    // Wall time of the whole plan (simulation + recording only), best of 5.
+    let mut best = f64::INFINITY;
+    let mut work = (0, 0, None);
+    for _ in 0..5 {
+        let t0 = std::time::Instant::now();
+        let run = flight::run_scenario("plan", &RunOptions::default()).expect("plan");
+        best = best.min(t0.elapsed().as_secs_f64());
+        work = (run.steps, run.evaluations, run.completed_at);
+    }
+    println!(
+        "whole plan: {:.1} ms wall (best of 5), {} Dopri5 steps, {} rhs evaluations, plan completed at t = {:?} s",
+        best * 1e3,
+        work.0,
+        work.1,
+        work.2
+    );
     let out = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../target-flight/flight-out");
     let t0 = std::time::Instant::now();
     let rep = flight::Flight.reproduce(&out).expect("reproduce");

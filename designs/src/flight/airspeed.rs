@@ -17,7 +17,7 @@ iandi_runtime::design! {
     input t;
     unknown f[3];
     known m = 11.0, g = 9.81;
-    gain k = 1.0, g1 = 2e-3, g2 = 2e-3, g3 = 2e-3;
+    gain k = 1.0, g1 = 5e-3, g2 = 0.5, g3 = 0.5;
     reference om[3];
     reference ph;
     reference th;

@@ -125,7 +125,7 @@ impl FlightLoop {
             AirspeedVariant::Cubic => AirspeedGains {
                 mass: a.mass,
                 k: 1.0,
-                gamma: [2e-3, 2e-3, 2e-3],
+                gamma: [5e-3, 0.5, 0.5],
                 variant,
             },
             AirspeedVariant::Linear => AirspeedGains {

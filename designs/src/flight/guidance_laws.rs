@@ -1,7 +1,33 @@
 //! Path-following guidance (51)–(58) and the second-order command filters that
 //! turn its commands into the smooth references φ_d, φ̇_d, φ̈_d the attitude law
-//! needs. Hand-written: the guidance has no unknowns (see [`super::guidance`] for the
-//! `design!` block of the same laws, checked against these in tests/flight.rs).
+//! needs. The laws λ_s, λ_c, γ are also `design!` blocks ([`super::guidance`]);
+//! [`lambda_gamma`] is their hand transcription (equal in tests/flight.rs) and the
+//! loop runs the generated ones through [`guidance_with`].
+//!
+//! What [`guidance_with`] adds to the paper's laws (each needed on this plant):
+//!
+//! * **Climb-rate limit**: γ is clipped to ±asin(12 m/s / V1) — the plan's "climb
+//!   at 12 m/s"; the paper's γ = −atan(k_h(h − h_d)) has no rate limit.
+//! * **θ and ψ from (52) and (56)** with the measured v, w, φ: θ_c = γ + atan((v sφ +
+//!   w cφ)/u), ψ_c = λ − atan((v cφ − w sφ)/(V1 cos γ)).
+//! * **Roll**: φ = s·atan(G/cos α), G = V2²/(g c) on arcs (the paper's coordinated
+//!   turn), 0 on lines; inverted sectors fly φ = π (+ s·atan(G/cos α) on the
+//!   inverted arc, i.e. ≈ 137° for the left turn of sector 5). Plus a **bank-to-turn
+//!   correction** `sat(k_φ(λ_d − λ), ±20°)` (λ the measured course of (56)), faded
+//!   out while the bank is more than 60° from its nominal orientation (during the
+//!   180° roll the sign of the lift, hence of the turn a bank produces, changes).
+//!   Without it the course is steered by the rudder alone (skid-to-turn through
+//!   sideslip), which leaves a steady offset on arcs.
+//! * **Inverted flight**: the yaw channel follows the coordinated-turn rate
+//!   g tan φ / V2 (valid for negative lift, tan(π + δ) = tan δ) instead of the
+//!   course command (share [`GuidanceGains::inverted_yaw_share`] = 0), so that the
+//!   course is steered by bank only; with the paper's ψ command the rudder-driven
+//!   sideslip and the inverted dihedral effect (C_ℓβ β with gravity along −y_body)
+//!   gave a growing lateral oscillation (investigated: it saturated the ailerons
+//!   after ≈ 5 s of inverted flight).
+//! * **Yaw-rate feed-forward** into the ψ filter (s V2/c on arcs): a second-order
+//!   filter alone lags a ramp by 2ζ/ω_n s (≈ 10° on the 200 m arc), which became
+//!   a steady ≈ 8 m path error.
 
 use super::aerosonde::GRAVITY;
 use super::plan::{wrap, Roll, Segment};

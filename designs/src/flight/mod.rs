@@ -13,9 +13,29 @@
 //!
 //! Gains (defaults of [`closed_loop::FlightLoop::new`]): attitude K1 = J ω_a²,
 //! K2 = 2ζ_a ω_a J per axis (ω_a = 8 rad/s, ζ_a = 0.9), γ_i = 100; airspeed
-//! (cubic) k = 1 s⁻¹, γ_i = 2·10⁻³, (linear) k = 1/42² , γ_i = 20; guidance
+//! (cubic) k = 1 s⁻¹, γ = (5·10⁻³, 0.5, 0.5), (linear) k = 1/42² , γ_i = 20; guidance
 //! k_p = 0.01 m⁻¹, k_h = 0.02 m⁻¹, climb-rate limit 12 m/s, bank-to-turn k_φ = 4
 //! (±20°); command filters (ω_n, ζ) = (3.5, 1) roll, (2, 1) pitch, (2.5, 1) yaw, (0.6, 1) airspeed.
+//! The controller runs in continuous time on measured signals only (position,
+//! body velocity, Euler angles, body rates, air data from the body velocity);
+//! estimates start at zero in the sense that θ̂ + β(y) = 0 at t = 0.
+//!
+//! Findings (see also [`guidance_laws`]):
+//!
+//! * The design model's moments `ϑ_iᵀ[1, h_i]` with *constant* ϑ_i miss most of
+//!   the true moment (C_ℓβ β, C_mα α, … change with the manoeuvre), so the I&I
+//!   estimator must act as a fast disturbance observer: with γ_i = 5 the roll
+//!   error in the 60° turns reached 30°, with γ_i = 100 (estimator rate ≈ 100 s⁻¹
+//!   for small h) it is < 0.1° after the transient. This is the paper's design; the
+//!   gain is the only change.
+//! * The cubic airspeed design adapts a force component only where its velocity
+//!   component is non-zero (∂β̃_i/∂ν_i = 3γ_iν_i²): with one γ for all axes the Z
+//!   estimate never moved and w·Z (w ≈ ±3.7 m/s in the climb and inverted) left a
+//!   1.2 m/s airspeed error; γ = (5·10⁻³, 0.5, 0.5) fixes it. Y and Z are still not
+//!   identified (not needed: only νᵀF enters Ė).
+//! * The inverted turn (sector 5, roll ≈ 137°) needs ≈ 13–17° of elevator (C_m0 >
+//!   0, a large static margin and α ≈ −5°) of the ±25° available; it works with the
+//!   bank-only lateral guidance described in [`guidance_laws`].
 
 pub mod aerosonde;
 pub mod airspeed;
@@ -186,6 +206,8 @@ impl Example for Flight {
 pub struct SectorStats {
     /// Sector index in the plan flown.
     pub index: usize,
+    /// Transient excluded from the tracking maxima (s).
+    pub transient: f64,
     /// Start and end time (s).
     pub span: (f64, f64),
     /// Max |V − V_d| after the transient (m/s).
@@ -214,8 +236,12 @@ pub fn sector_stats(rec: &Recording, transient: f64) -> Vec<SectorStats> {
             continue;
         }
         let (t0, t1) = (t[start], t[i - 1]);
+        // Short sectors (the 180° roll, ≈ 10 s): shorten the transient so that the
+        // last 3 s are still assessed.
+        let transient = transient.min((t1 - t0 - 3.0).max(0.0));
         let mut st = SectorStats {
             index: sec[start] as usize,
+            transient,
             span: (t0, t1),
             airspeed: 0.0,
             attitude: 0.0,
@@ -273,6 +299,7 @@ pub fn figures(
         .trajectory3d("east [m]", "north [m]", "altitude [m]", |p| {
             p.series3("planned path", &pe, &pn, &ph)
                 .series3("flown", &e, &n, &h)
+                .series3("ground track", &e, &n, &vec![0.0; e.len()])
         })
         .trajectory2d("east [m]", "north [m]", |p| {
             p.series_styled("planned path", &pe, &pn, Style::color(0))
@@ -301,8 +328,9 @@ pub fn figures(
         .panel("path error [m]", |p| {
             p.series("cross-track / radial", &t, &get("path_error"))
         })
-        .panel("sector", |p| {
-            p.series("active sector", &t, &get("sector")).no_legend()
+        .panel("sector (7 = 7a, 8 = 7b, 9 = run-out)", |p| {
+            let sec: Vec<f64> = get("sector").iter().map(|s| s + 1.0).collect();
+            p.series("active sector", &t, &sec).no_legend()
         })
         .save(&ft)?;
     figs.push(FigureOut {
@@ -412,20 +440,21 @@ pub fn claims(rec: &Recording, plan: &FlightPlan, scenario: &str) -> Vec<Claim> 
     let mut out = Vec::new();
     let label = |i: usize| plan.sectors.get(i).map_or("end", |s| s.name);
     for st in &stats {
-        if st.index >= plan.sectors.len() || st.span.1 - st.span.0 < TRANSIENT + 3.0 {
+        if st.index >= plan.sectors.len() || st.span.1 - st.span.0 < 5.0 {
             continue;
         }
+        let tr = st.transient;
         let name = label(st.index);
         out.push(Claim {
             example: "flight",
             claim: format!(
-                "[{scenario}] sector {name}: airspeed and attitude errors -> 0 after {TRANSIENT} s"
+                "[{scenario}] sector {name}: airspeed and attitude errors -> 0 after {tr:.1} s"
             ),
             measured: format!(
                 "max |V - V_d| = {:.2} m/s, max attitude error = {:.2} deg (t = {:.0}-{:.0} s)",
                 st.airspeed,
                 st.attitude.to_degrees(),
-                st.span.0 + TRANSIENT,
+                st.span.0 + tr,
                 st.span.1
             ),
             pass: st.airspeed < 1.0 && st.attitude.to_degrees() < 3.0,
@@ -440,7 +469,45 @@ pub fn claims(rec: &Recording, plan: &FlightPlan, scenario: &str) -> Vec<Claim> 
             pass: st.altitude_final < 1.0 && st.path_final < 5.0,
         });
     }
-    let theta_max = [
+    let get = |n: &str| rec.channel(n).unwrap_or(&[]);
+    let t = get("t");
+    let rms_err = |est: &str, tru: &str| -> (f64, f64) {
+        let (e, r) = (get(est), get(tru));
+        let (mut se, mut sr, mut n) = (0.0, 0.0, 0usize);
+        for k in 0..t.len().min(e.len()).min(r.len()) {
+            if t[k] >= TRANSIENT {
+                se += (e[k] - r[k]).powi(2);
+                sr += r[k].powi(2);
+                n += 1;
+            }
+        }
+        let n = n.max(1) as f64;
+        ((se / n).sqrt(), (sr / n).sqrt())
+    };
+    let mut parts = Vec::new();
+    let mut worst = 0.0_f64;
+    for (est, tru, lbl) in [
+        ("m_est_l", "m_true_l", "L"),
+        ("m_est_m", "m_true_m", "M"),
+        ("m_est_n", "m_true_n", "N"),
+        ("f_est_x", "f_true_x", "X"),
+    ] {
+        let (e, r) = rms_err(est, tru);
+        worst = worst.max(e / r.max(1e-9));
+        parts.push(format!("{lbl}: {e:.2} of {r:.1}"));
+    }
+    out.push(Claim {
+        example: "flight",
+        claim: format!(
+            "[{scenario}] asymptotic estimates of the aerodynamic moments and the drag force"
+        ),
+        measured: format!(
+            "RMS(estimate - true) of RMS(true) after {TRANSIENT} s: {}",
+            parts.join(", ")
+        ),
+        pass: worst < 0.2,
+    });
+    let state_max = [
         "vt1_0", "vt1_1", "vt2_0", "vt2_1", "vt3_0", "vt3_1", "fhat_x", "fhat_y", "fhat_z",
     ]
     .iter()
@@ -450,8 +517,8 @@ pub fn claims(rec: &Recording, plan: &FlightPlan, scenario: &str) -> Vec<Claim> 
     out.push(Claim {
         example: "flight",
         claim: format!("[{scenario}] estimates bounded"),
-        measured: format!("max |estimator state| = {theta_max:.1}"),
-        pass: theta_max.is_finite() && theta_max < 1e4,
+        measured: format!("max |estimator state| (theta_hat, F_hat) = {state_max:.1}"),
+        pass: state_max.is_finite() && state_max < 1e4,
     });
     out
 }

@@ -85,6 +85,8 @@ pub struct FlightPlan {
     pub h0: f64,
     /// Initial airspeed (m/s).
     pub v0: f64,
+    /// Climb rate of the first sector (m/s), for the planned altitude profile.
+    pub climb_rate: f64,
 }
 
 /// Wraps an angle to (−π, π].
@@ -119,6 +121,7 @@ impl FlightPlan {
         FlightPlan {
             h0: 30.0,
             v0: 26.0,
+            climb_rate: 12.0,
             sectors: vec![
                 s("1 climb", line([0.0, 0.0], 0.0, 400.0), up, 26.0),
                 s("2 accelerate", line([400.0, 0.0], 0.0, 1000.0), up, 42.0),
@@ -166,18 +169,41 @@ impl FlightPlan {
         } else {
             (sectors[0].hd, p.sectors[range.start - 1].vd)
         };
-        Some(Self { sectors, h0, v0 })
+        Some(Self {
+            sectors,
+            h0,
+            v0,
+            climb_rate: p.climb_rate,
+        })
     }
 
-    /// Points on the planned path (for plots), `n` per sector.
+    /// Points on the planned path (for plots), `n` per sector: north, east,
+    /// altitude. The altitude climbs from `h0` at the climb rate (flight-path
+    /// angle asin(rate / v0)) until it reaches the sector's `hd`.
     pub fn polyline(&self, n: usize) -> Vec<[f64; 3]> {
+        let slope = (self.climb_rate / self.v0.max(1.0))
+            .clamp(0.0, 1.0)
+            .asin()
+            .tan();
         let mut out = Vec::new();
+        let mut dist = 0.0;
         for s in &self.sectors {
+            let len = match s.segment {
+                Segment::Line { length, .. } => length,
+                Segment::Arc { radius, sweep, .. } => radius * sweep,
+            };
             for k in 0..=n {
                 let f = k as f64 / n.max(1) as f64;
                 let p = s.segment.point_at(f);
-                out.push([p[0], p[1], s.hd]);
+                let d = dist + f * len;
+                let h = if self.h0 < s.hd {
+                    (self.h0 + slope * d).min(s.hd)
+                } else {
+                    (self.h0 - slope * d).max(s.hd)
+                };
+                out.push([p[0], p[1], h]);
             }
+            dist += len;
         }
         out
     }

@@ -212,6 +212,19 @@ pub fn fly(lp: FlightLoop, t_end: f64, rtol: f64, dt: f64) -> Result<FlightRun, 
             let _ = rec.push(&sample_row(&m.lp, t, x));
         },
     )?;
+    // Keep 2 s after the plan's completion.
+    if let Some(tc) = completed_at {
+        let keep = rec
+            .time()
+            .map_or(0, |t| t.iter().take_while(|&&ti| ti <= tc + 2.0).count());
+        let cols = rec
+            .names()
+            .iter()
+            .enumerate()
+            .map(|(i, n)| (n.clone(), rec.column(i).unwrap_or(&[])[..keep].to_vec()))
+            .collect();
+        rec = Recording::from_columns(cols).unwrap_or(rec);
+    }
     Ok(FlightRun {
         recording: rec,
         steps: sol.stats.accepted,
