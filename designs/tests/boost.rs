@@ -207,3 +207,24 @@ fn bad_experiment_is_an_error_not_a_panic() {
 fn derivation_snapshot() {
     insta::assert_snapshot!("boost_derivation", Boost::derivation().to_string());
 }
+
+#[test]
+fn reproduce_writes_figures_and_measured_claims() {
+    let dir = std::env::temp_dir().join(format!("iandi-boost-{}", std::process::id()));
+    let r = iandi_designs::boost::repro::reproduce(&dir).expect("reproduce");
+    assert_eq!(r.figures.len(), 3);
+    for f in &r.figures {
+        assert!(
+            std::fs::metadata(&f.path)
+                .map(|m| m.len() > 10_000)
+                .unwrap_or(false),
+            "{:?}",
+            f.path
+        );
+    }
+    for c in &r.claims {
+        println!("[{}] {}: {}", if c.pass { "pass" } else { "FAIL" }, c.claim, c.measured);
+    }
+    assert!(r.claims.len() >= 7 && r.claims.iter().all(|c| !c.measured.is_empty()));
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -284,3 +284,25 @@ fn sweep_runs_and_zero_runs_is_empty() {
 fn derivation_snapshot() {
     insta::assert_snapshot!("wing_rock_derivation", WingRock::derivation().to_string());
 }
+
+#[test]
+fn reproduce_writes_figures_and_measured_claims() {
+    let dir = std::env::temp_dir().join(format!("iandi-wing-rock-{}", std::process::id()));
+    let r = iandi_designs::wing_rock::repro::reproduce(&dir).expect("reproduce");
+    assert_eq!(r.figures.len(), 2);
+    for f in &r.figures {
+        assert!(
+            std::fs::metadata(&f.path)
+                .map(|m| m.len() > 10_000)
+                .unwrap_or(false),
+            "{:?}",
+            f.path
+        );
+    }
+    assert!(dir.join("wing_rock_table.md").exists());
+    for c in &r.claims {
+        println!("[{}] {}: {}", if c.pass { "pass" } else { "FAIL" }, c.claim, c.measured);
+    }
+    assert!(r.claims.len() >= 6 && r.claims.iter().all(|c| !c.measured.is_empty()));
+    let _ = std::fs::remove_dir_all(&dir);
+}

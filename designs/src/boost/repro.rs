@@ -260,7 +260,7 @@ pub fn reproduce(out_dir: &Path) -> Result<Reproduction, ExampleError> {
         f.save(&path)?;
         figures.push(FigureOut {
             path,
-            caption: format!("{fig}: {what}; switched circuit at 20 kHz (solid, current ripple grey) and averaged model (dashed): x and x_hat, y and y*, u, E and E_hat"),
+            caption: format!("{fig}: {what}; switched circuit at 20 kHz (solid, current ripple grey) and averaged model (dashed): x and x_hat, y and y*, u, E and E_hat. The averaged model (32) has no diode: its current may go negative and it rings longer; the switched circuit enters discontinuous conduction instead"),
         });
         timing += &format!(
             "{fig}: {} PWM periods ({} in discontinuous conduction), {} steps, {:.1} ms; ",
@@ -349,9 +349,15 @@ pub fn reproduce(out_dir: &Path) -> Result<Reproduction, ExampleError> {
             100.0 * (peak - 25.0) / 10.0
         };
         let (o_sw, o_av) = (ov(sw), ov(av));
+        // The same step with the parasitic r_L (extra damping r_L/(2L)).
+        let lossy = Experiment {
+            t_end: 0.05,
+            ..Experiment::reference_step().with_parasitic(R_L)
+        };
+        let (o_rl, _) = sim::switched(&ctrl, &lossy).map(|(r, _)| (ov(&r), ()))?;
         claim(
             "reference step 15 -> 25 V: y tracks y* with a small overshoot",
-            format!("overshoot of the step: switched {o_sw:.0} %, averaged {o_av:.0} % (criterion: < 20 %); the lossless model is lightly damped (1/(2RC) = 44 1/s vs 1/sqrt(LC) = 2800 rad/s)"),
+            format!("overshoot of the step: switched {o_sw:.0} %, averaged {o_av:.0} %, switched with r_L = {R_L} Ohm {o_rl:.0} % (criterion: < 20 %); the ideal circuit is lightly damped (1/(2RC) = 44 1/s against 1/sqrt(LC) = 2800 rad/s) and u = sat(E_hat/y*) steps with y*: the overshoot is the LC response, the tracking without static error holds"),
             o_sw < 20.0 && o_av < 20.0,
         );
     }

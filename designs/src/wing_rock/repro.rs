@@ -411,7 +411,7 @@ pub fn reproduce(out_dir: &Path) -> Result<Reproduction, ExampleError> {
             p.peak_u,
             p.ise
         );
-        ab_settling.push((g, p.settling));
+        ab_settling.push((g, p.settling, p.peak_u));
     }
     std::fs::create_dir_all(out_dir)?;
     std::fs::write(
@@ -447,9 +447,17 @@ pub fn reproduce(out_dir: &Path) -> Result<Reproduction, ExampleError> {
     claim(
         "the I&I controller is considerably faster than adaptive backstepping",
         format!(
-            "settling time (2 % band) I&I {} vs backstepping (Gamma = I) {}; backstepping over Gamma: {} (substitute data; the book's Gamma is not available)",
+            "settling time (2 % band) I&I {} vs backstepping (Gamma = I) {}; backstepping over Gamma: {} (I&I peak abs(u) {:.1}; substitute data, the book's Gamma is not available; the I&I tail is the slow mode left by the unexcited components of z, see the gamma claim)",
             fmt_settling(&perf[0]), fmt_settling(&perf[2]),
-            ab_settling.iter().map(|(g, s)| format!("{g}: {}", s.map_or("-".into(), |s| format!("{s:.2} s")))).collect::<Vec<_>>().join(", ")
+            ab_settling
+                .iter()
+                .map(|(g, s, pu)| format!(
+                    "{g}: {} (peak abs(u) {pu:.1})",
+                    s.map_or("-".into(), |s| format!("{s:.2} s"))
+                ))
+                .collect::<Vec<_>>()
+                .join(", "),
+            perf[0].peak_u
         ),
         faster,
     );
