@@ -329,7 +329,7 @@ fn reproduce_writes_the_figures_and_measures_every_claim() {
         assert!(len > 10_000, "{} is {len} bytes", f.path.display());
         assert_eq!(f.path.extension().and_then(|e| e.to_str()), Some("png"));
     }
-    assert_eq!(out.claims.len(), 7);
+    assert_eq!(out.claims.len(), 8);
     for c in &out.claims {
         assert_eq!(c.example, "visual-servo");
         assert!(

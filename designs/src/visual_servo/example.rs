@@ -264,6 +264,20 @@ impl Example for VisualServoExample {
             ),
             en_end < 0.5 * en_100 && zn_end.abs() < 0.5 * zn_100.abs(),
         ));
+        let slow_sc = get("track-slow")?;
+        let slow = run(&slow_sc)?;
+        let speed = slow_sc.reference.max_speed();
+        let e_slow = max_after(&slow, "e_norm", slow_sc.t_end - 50.0);
+        out.claims.push(claim(
+            "slowly moving x* (radius 0.05, 0.2 rad/s), a != a_m: bounded error, small with |x*'|".into(),
+            format!(
+                "max |x~| over the last 50 s: {e_slow:.3e} (|x*'| = {speed:.3}); |x~ - w| = {:.2e}, z = {:.4} rad at t = {} s: z moves at the rate |s|^2 ~ 1e-4 /s, so (28) takes ~1e4 s here",
+                last(&slow, "e_minus_w"),
+                last(&slow, "z"),
+                slow_sc.t_end
+            ),
+            e_slow < speed,
+        ));
         let singular = run(&sing_sc);
         let (pass, measured) = match &singular {
             Err(SimError::Plant { t, message }) => {

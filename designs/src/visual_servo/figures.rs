@@ -146,6 +146,7 @@ pub fn tracking(mismatch: &Recording, nominal: &Recording, path: &Path) -> Resul
         .panel("z, a ≠ a_m [rad]", |p| {
             p.series("z = θ_hat − θ + β", t, ch(mismatch, "z"))
                 .hline("−arccos(a_m/a)", z_lim)
+                .ylim(z_lim - 0.25, z_lim + 0.1)
         })
         .panel("log10, a = a_m = 0.5", |p| {
             p.series("|x − x*|", tn, &log10(ch(nominal, "e_norm")))
@@ -154,6 +155,7 @@ pub fn tracking(mismatch: &Recording, nominal: &Recording, path: &Path) -> Resul
         .panel("z, a = a_m [rad]", |p| {
             p.series("z = θ_hat − θ + β", tn, ch(nominal, "z"))
                 .hline("0", 0.0)
+                .ylim(-1.05, 0.3)
         })
         .save(path)
 }
