@@ -1319,9 +1319,9 @@ impl<'a> Eng<'a> {
                 w[i],
             );
         }
+        let atoms = self.let_atoms();
         for i in 0..q {
-            let s = self.cx.subs(w[i], &u_subs);
-            let s = show(&mut self.cx, s);
+            let s = self.readable(w[i], &u_subs, &atoms);
             push(
                 format!("w_closed[{i}]"),
                 "update law with the control law substituted",
@@ -1337,8 +1337,7 @@ impl<'a> Eng<'a> {
             );
         }
         for i in 0..q {
-            let s = self.cx.subs(zdot[i], &u_subs);
-            let s = show(&mut self.cx, s);
+            let s = self.readable(zdot[i], &u_subs, &atoms);
             push(
                 format!("zdot_closed[{i}]"),
                 "off-manifold dynamics with the control law substituted",
@@ -1403,7 +1402,16 @@ impl<'a> Eng<'a> {
             }
         }
 
-        let symbols = self.symbols_table();
+        let mut symbols = self.symbols_table();
+        for (body, _, sym) in &atoms {
+            let used = laws.iter().any(|l| {
+                let a = self.syms.get(sym).copied();
+                a.is_some_and(|a| self.cx.depends_on(l.id, a))
+            });
+            if used {
+                symbols.push((sym.clone(), format!("let: {}", self.cx.to_text(*body))));
+            }
+        }
         Some(Derived {
             cx: std::mem::replace(&mut self.cx, Ctx::new()),
             names: self.names.clone(),
@@ -1419,6 +1427,74 @@ impl<'a> Eng<'a> {
             invariance,
             structure,
         })
+    }
+
+    /// `(body, atom)` pairs for the entries of every `let` (as the controller sees
+    /// it), so that readable derivation texts keep `s_0` instead of its expansion.
+    fn let_atoms(&mut self) -> Vec<(Id, Id, String)> {
+        let mut out = Vec::new();
+        let lets: Vec<String> = self.d.lets.iter().map(|l| l.name.clone()).collect();
+        for name in lets {
+            let Some(v) = self.let_cache.get(&(name.clone(), Mode::Law)).cloned() else {
+                continue;
+            };
+            let entries: Vec<(String, Id)> = match &v {
+                Val::S(a) => vec![(name.clone(), *a)],
+                Val::V(xs) => xs
+                    .iter()
+                    .enumerate()
+                    .map(|(i, a)| (format!("{name}_{i}"), *a))
+                    .collect(),
+                Val::M(m) => {
+                    let mut v = Vec::new();
+                    for (i, r) in m.iter().enumerate() {
+                        for (j, a) in r.iter().enumerate() {
+                            v.push((format!("{name}_{i}_{j}"), *a));
+                        }
+                    }
+                    v
+                }
+            };
+            for (sym, body) in entries {
+                let trivial = self.cx.symbol_name(body).is_some() || self.cx.as_f64(body).is_some();
+                if trivial || self.syms.contains_key(&sym) || self.c.kinds.contains_key(&sym) {
+                    continue;
+                }
+                let atom = self.sym(&sym);
+                out.push((body, atom, sym));
+            }
+        }
+        out
+    }
+
+    /// A readable form for the derivation text: control law substituted, `let`
+    /// entries kept as atoms, the shortest of plain / expanded / trigonometric
+    /// simplification.
+    fn readable(&mut self, e: Id, u_subs: &[(Id, Id)], atoms: &[(Id, Id, String)]) -> Id {
+        let e = self.cx.subs(e, u_subs);
+        let plain = shortest(&mut self.cx, e);
+        let pairs: Vec<(Id, Id)> = atoms.iter().map(|(b, a, _)| (*b, *a)).collect();
+        let mut cands = vec![plain];
+        if !pairs.is_empty() {
+            let at = self.cx.subs(e, &pairs);
+            let at = shortest(&mut self.cx, at);
+            let used = atoms.iter().any(|(_, a, _)| self.cx.depends_on(at, *a));
+            if used {
+                cands.push(at);
+            }
+        }
+        let n = cands.len();
+        for k in 0..n {
+            let t = self.cx.trig_simplify(cands[k]);
+            cands.push(t);
+        }
+        let mut best = cands[0];
+        for c in cands {
+            if self.cx.to_text(c).len() < self.cx.to_text(best).len() {
+                best = c;
+            }
+        }
+        best
     }
 
     /// `control u solving lhs = rhs`: lhs − rhs must be affine in u.
