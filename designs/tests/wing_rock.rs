@@ -301,8 +301,30 @@ fn reproduce_writes_figures_and_measured_claims() {
     }
     assert!(dir.join("wing_rock_table.md").exists());
     for c in &r.claims {
-        println!("[{}] {}: {}", if c.pass { "pass" } else { "FAIL" }, c.claim, c.measured);
+        println!(
+            "[{}] {}: {}",
+            if c.pass { "pass" } else { "FAIL" },
+            c.claim,
+            c.measured
+        );
     }
     assert!(r.claims.len() >= 6 && r.claims.iter().all(|c| !c.measured.is_empty()));
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn slow_tail_of_the_iandi_response_is_the_linearised_mode() {
+    // The final approach of x1 decays at the slowest mode of the loop
+    // linearised at the final (not fully excited) estimate.
+    let r = sim::iandi(&WingRock::default(), &RunSpec::default()).unwrap();
+    let th: [f64; 5] = core::array::from_fn(|i| *ch(&r, &format!("theta_hat_{i}")).last().unwrap());
+    let rate = sim::linearised_tail_rate(&WingRock::default(), &THETA, &th).unwrap();
+    // Observed rate of |x1| between 2 s and 4 s.
+    let a = r.interpolate("x1", 2.0).unwrap().abs();
+    let b = r.interpolate("x1", 4.0).unwrap().abs();
+    let observed = (b / a).ln() / 2.0;
+    assert!(
+        rate < 0.0 && (observed - rate).abs() < 0.05 * rate.abs(),
+        "observed {observed}, linearised {rate}"
+    );
 }

@@ -440,6 +440,12 @@ pub fn reproduce(out_dir: &Path) -> Result<Reproduction, ExampleError> {
         ),
         dx < 0.04,
     );
+    let th_end: [f64; 5] = core::array::from_fn(|i| {
+        ii.channel(&format!("theta_hat_{i}"))
+            .and_then(|c| c.last().copied())
+            .unwrap_or(f64::NAN)
+    });
+    let tail = sim::linearised_tail_rate(&WingRock::default(), &THETA, &th_end).unwrap_or(f64::NAN);
     let faster = match (perf[0].settling, perf[2].settling) {
         (Some(a), Some(b)) => a < b,
         _ => false,
@@ -447,7 +453,7 @@ pub fn reproduce(out_dir: &Path) -> Result<Reproduction, ExampleError> {
     claim(
         "the I&I controller is considerably faster than adaptive backstepping",
         format!(
-            "settling time (2 % band) I&I {} vs backstepping (Gamma = I) {}; backstepping over Gamma: {} (I&I peak abs(u) {:.1}; substitute data, the book's Gamma is not available; the I&I tail is the slow mode left by the unexcited components of z, see the gamma claim)",
+            "settling time (2 % band) I&I {} vs backstepping (Gamma = I) {}; backstepping over Gamma: {} (I&I peak abs(u) {:.1}; substitute data, the book's Gamma is not available; the I&I tail: the loop linearised at the final estimate, whose unexcited components stay wrong, has its slowest mode at {:.2} 1/s)",
             fmt_settling(&perf[0]), fmt_settling(&perf[2]),
             ab_settling
                 .iter()
@@ -457,7 +463,8 @@ pub fn reproduce(out_dir: &Path) -> Result<Reproduction, ExampleError> {
                 ))
                 .collect::<Vec<_>>()
                 .join(", "),
-            perf[0].peak_u
+            perf[0].peak_u,
+            tail
         ),
         faster,
     );

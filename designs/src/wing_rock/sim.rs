@@ -245,3 +245,34 @@ pub fn performance(rec: &Recording) -> Result<Performance, metrics::MetricError>
         final_x1: metrics::final_error(t, x1, 0.0)?.abs(),
     })
 }
+
+/// Slowest decay rate (the nonzero eigenvalue of largest real part) of the
+/// I&I loop linearised at `x = 0` with the estimate `theta_hat`, e.g. the
+/// final estimate of a run: it sets the rate of the final approach of `x1`.
+/// The zero eigenvalues (the equilibrium set of θ̂ at `x = 0`) are skipped.
+pub fn linearised_tail_rate(
+    design: &WingRock,
+    theta: &[f64; 5],
+    theta_hat: &[f64; 5],
+) -> Option<f64> {
+    let mut xc = [0.0; 8];
+    xc[3..].copy_from_slice(theta_hat);
+    let h = 1e-7;
+    let mut j = nalgebra::SMatrix::<f64, 8, 8>::zeros();
+    for k in 0..8 {
+        let (mut xp, mut xm) = (xc, xc);
+        xp[k] += h;
+        xm[k] -= h;
+        let fp = design.closed_loop_rhs(0.0, &xp, theta, &[], &[]);
+        let fm = design.closed_loop_rhs(0.0, &xm, theta, &[], &[]);
+        for i in 0..8 {
+            j[(i, k)] = (fp[i] - fm[i]) / (2.0 * h);
+        }
+    }
+    let scale = j.abs().max().max(1.0);
+    j.complex_eigenvalues()
+        .iter()
+        .map(|c| c.re)
+        .filter(|re| re.is_finite() && re.abs() > 1e-6 * scale)
+        .reduce(f64::max)
+}
