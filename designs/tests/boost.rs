@@ -2,7 +2,7 @@
 //! against (37), on the averaged model and the switched circuit.
 
 use iandi_designs::boost::plant::{Circuit, PAPER};
-use iandi_designs::boost::repro::{eig2, matrix_37, zdot_check, R_L};
+use iandi_designs::boost::repro::{eig2, matrix_37, zdot_along_run, zdot_check, R_L};
 use iandi_designs::boost::sim::{self, tail_mean, Controller, Experiment};
 use iandi_designs::boost::Boost;
 
@@ -41,6 +41,23 @@ fn generated_laws_are_36_and_37() {
             w[lay.il]
         );
     }
+}
+
+#[test]
+fn recorded_estimation_error_follows_37() {
+    // Plant = model (averaged, r_L = 0, R = R_hat): after the E step the error
+    // z = (E_hat − E, x_hat − x) obeys ż = A(u) z; central differences at 1 µs.
+    let ctrl = Controller::paper().unwrap();
+    let exp = Experiment {
+        t_end: 0.03,
+        ..Experiment::input_voltage_step()
+    };
+    let r = sim::averaged(&ctrl, &exp, 1e-6).unwrap();
+    let dev = zdot_along_run(&ctrl.design, &r, &[exp.e.at]).unwrap();
+    assert!(dev < 1e-4, "recorded z deviates from (37) by {dev:e}");
+    // And z jumped at the step: E_hat − E = +3 V right after it.
+    let k = ch(&r, "t").iter().position(|&t| t > exp.e.at).unwrap();
+    assert!((ch(&r, "E_hat")[k] - ch(&r, "E")[k] - 3.0).abs() < 0.01);
 }
 
 #[test]
@@ -223,7 +240,12 @@ fn reproduce_writes_figures_and_measured_claims() {
         );
     }
     for c in &r.claims {
-        println!("[{}] {}: {}", if c.pass { "pass" } else { "FAIL" }, c.claim, c.measured);
+        println!(
+            "[{}] {}: {}",
+            if c.pass { "pass" } else { "FAIL" },
+            c.claim,
+            c.measured
+        );
     }
     assert!(r.claims.len() >= 7 && r.claims.iter().all(|c| !c.measured.is_empty()));
     let _ = std::fs::remove_dir_all(&dir);

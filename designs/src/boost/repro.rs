@@ -161,6 +161,37 @@ pub fn zdot_check(d: &Boost) -> Result<f64, SimError> {
     Ok(dev / scale)
 }
 
+/// Largest deviation of the recorded `z = (Ê − E, x̂ − x)` of an averaged
+/// run from (37): central differences of the record against `A(u) z`,
+/// relative to the largest `|A z|`, skipping samples next to parameter steps.
+pub fn zdot_along_run(d: &Boost, rec: &Recording, steps: &[f64]) -> Option<f64> {
+    let t = rec.channel("t")?;
+    let (eh, e, xh, x, u) = (
+        rec.channel("E_hat")?,
+        rec.channel("E")?,
+        rec.channel("x_hat")?,
+        rec.channel("x")?,
+        rec.channel("u")?,
+    );
+    let z = |k: usize| [eh[k] - e[k], xh[k] - x[k]];
+    let (mut dev, mut scale) = (0.0f64, 0.0f64);
+    for k in 1..t.len().saturating_sub(1) {
+        if steps.iter().any(|&ts| t[k - 1] <= ts && ts <= t[k + 1]) {
+            continue;
+        }
+        let a = matrix_37(d, u[k]);
+        let zk = z(k);
+        let (zp, zm) = (z(k + 1), z(k - 1));
+        for i in 0..2 {
+            let f = a[i][0] * zk[0] + a[i][1] * zk[1];
+            let fd = (zp[i] - zm[i]) / (t[k + 1] - t[k - 1]);
+            dev = dev.max((fd - f).abs());
+            scale = scale.max(f.abs());
+        }
+    }
+    (scale > 0.0).then(|| dev / scale)
+}
+
 fn ch<'a>(r: &'a Recording, n: &str) -> Result<&'a [f64], ExampleError> {
     r.channel(n)
         .ok_or_else(|| format!("missing channel {n}").into())
@@ -384,6 +415,15 @@ pub fn reproduce(out_dir: &Path) -> Result<Reproduction, ExampleError> {
     // (37) and its stability.
     let d = Boost::default();
     let dev = zdot_check(&d)?;
+    // Along the Fig. 6 transient on the averaged model (plant = model): 1 µs
+    // output, central differences accurate to (|s| h)^2/6 ≈ 2e-5 for the
+    // fastest mode |s| ≈ 1.1e4 1/s.
+    let fine = Experiment {
+        t_end: 0.03,
+        ..Experiment::input_voltage_step()
+    };
+    let rec = sim::averaged(&ctrl, &fine, 1e-6)?;
+    let along = zdot_along_run(&d, &rec, &[fine.e.at]).unwrap_or(f64::NAN);
     let mut max_re = f64::NEG_INFINITY;
     let mut slowest = (0.0, 0.0);
     for i in 0..=900 {
@@ -398,10 +438,10 @@ pub fn reproduce(out_dir: &Path) -> Result<Reproduction, ExampleError> {
     claim(
         "zdot matches (37), and its matrix is Hurwitz for lambda1 = 0.2, lambda2 = 1 over u in [eps, 1]",
         format!(
-            "generated off_manifold vs (37): max rel. deviation {dev:.1e} (criterion 1e-12); eigenvalues on 901 values of u in [0.1, 1] (C = 94e-6 F, L = 1.36e-3 H): largest real part {:.1} 1/s at u = {:.3}",
+            "generated off_manifold vs (37): max rel. deviation {dev:.1e} (criterion 1e-12); recorded z along the E step (averaged, 1 us) vs (37): {along:.1e} (criterion 1e-4); eigenvalues on 901 values of u in [0.1, 1] (C = 94e-6 F, L = 1.36e-3 H): largest real part {:.1} 1/s at u = {:.3}",
             slowest.1, slowest.0
         ),
-        dev < 1e-12 && max_re < 0.0,
+        dev < 1e-12 && along < 1e-4 && max_re < 0.0,
     );
     claim(
         "PWM simulation with exact switching instants is fast",
