@@ -228,6 +228,16 @@ fn registry_example_lists_scenarios_and_rejects_unknown_ones() {
         ex.simulate("nope", &RunOptions::default()),
         Err(SimError::InvalidInput { .. })
     ));
+    // bad options are errors, not panics
+    for (t_end, rtol) in [
+        (Some(-1.0), None),
+        (Some(f64::NAN), None),
+        (None, Some(-1e-6)),
+        (None, Some(f64::NAN)),
+    ] {
+        let r = ex.simulate("setpoint", &RunOptions { t_end, rtol });
+        assert!(r.is_err(), "t_end {t_end:?} rtol {rtol:?}");
+    }
 }
 
 /// The time derivative of z = θ̂ − θ + β(s) along the image-model closed loop,

@@ -193,6 +193,18 @@ fn image_row<C: ServoController>(
     ]
 }
 
+/// Most samples a recording gets: a very long `t_end` from the command line
+/// coarsens the output spacing instead of exhausting memory.
+pub const MAX_SAMPLES: f64 = 2e6;
+
+fn output_spacing(dt_out: f64, t1: f64) -> f64 {
+    if t1.is_finite() && t1 > 0.0 {
+        dt_out.max(t1 / MAX_SAMPLES)
+    } else {
+        dt_out
+    }
+}
+
 fn tolerances(sc: &Scenario, rtol: Option<f64>, t_end: Option<f64>) -> (Dopri5, f64) {
     let rtol = rtol.unwrap_or(sc.rtol);
     (
@@ -217,25 +229,18 @@ pub fn simulate_robot<C: ServoController>(
     let mut names: Vec<&str> = IMAGE_CHANNELS.to_vec();
     names.extend(ROBOT_CHANNELS);
     let mut rec = Recording::new(&names);
-    rec.reserve((t1 / sc.dt_out) as usize + 2);
+    let dt = output_spacing(sc.dt_out, t1);
+    rec.reserve((t1 / dt) as usize + 2);
     let mut row = Vec::with_capacity(names.len());
-    solve_dense(
-        &lp,
-        0.0,
-        y0,
-        t1,
-        &method,
-        Output::Every(sc.dt_out),
-        |t, y| {
-            let q = [y[0], y[1]];
-            let k = sc.arm.forward(&q);
-            row.clear();
-            row.extend(image_row(sc, &lp.controller, t, sc.camera.image(&k), y));
-            row.extend([q[0], q[1], k[0], k[1], sc.arm.jacobian_det(&q)]);
-            // the width is fixed by construction
-            let _ = rec.push(&row);
-        },
-    )?;
+    solve_dense(&lp, 0.0, y0, t1, &method, Output::Every(dt), |t, y| {
+        let q = [y[0], y[1]];
+        let k = sc.arm.forward(&q);
+        row.clear();
+        row.extend(image_row(sc, &lp.controller, t, sc.camera.image(&k), y));
+        row.extend([q[0], q[1], k[0], k[1], sc.arm.jacobian_det(&q)]);
+        // the width is fixed by construction
+        let _ = rec.push(&row);
+    })?;
     Ok(rec)
 }
 
@@ -256,17 +261,10 @@ pub fn simulate_image<C: ServoController>(
     let y0 = lp.initial(x0, sc.theta_hat0);
     let (method, t1) = tolerances(sc, rtol, t_end);
     let mut rec = Recording::new(&IMAGE_CHANNELS);
-    rec.reserve((t1 / sc.dt_out) as usize + 2);
-    solve_dense(
-        &lp,
-        0.0,
-        y0,
-        t1,
-        &method,
-        Output::Every(sc.dt_out),
-        |t, y| {
-            let _ = rec.push(&image_row(sc, &lp.controller, t, [y[0], y[1]], y));
-        },
-    )?;
+    let dt = output_spacing(sc.dt_out, t1);
+    rec.reserve((t1 / dt) as usize + 2);
+    solve_dense(&lp, 0.0, y0, t1, &method, Output::Every(dt), |t, y| {
+        let _ = rec.push(&image_row(sc, &lp.controller, t, [y[0], y[1]], y));
+    })?;
     Ok(rec)
 }
