@@ -702,3 +702,29 @@ fn derivation_texts_read_as_the_paper() {
         );
     }
 }
+
+/// Bad input is an error or a defined behaviour, never a panic.
+#[test]
+fn bad_inputs_do_not_panic() {
+    assert!(FlightPlan::paper_sectors(5..3).is_none());
+    assert!(FlightPlan::paper_sectors(0..20).is_none());
+    let mut empty = FlightPlan::paper();
+    empty.sectors.clear();
+    let lp = FlightLoop::new(empty, AirspeedVariant::Cubic);
+    assert!(lp.initial_state().is_none());
+    let mut dx = [0.0; iandi_designs::flight::closed_loop::NX];
+    lp.rhs(&[0.0; iandi_designs::flight::closed_loop::NX], &mut dx);
+    assert!(flight::Flight
+        .simulate("no-such-scenario", &RunOptions::default())
+        .is_err());
+    let bad = RunOptions {
+        t_end: Some(f64::NAN),
+        rtol: None,
+    };
+    assert!(flight::Flight.simulate("turn", &bad).is_err());
+    let bad = RunOptions {
+        t_end: Some(5.0),
+        rtol: Some(-1.0),
+    };
+    assert!(flight::Flight.simulate("turn", &bad).is_err());
+}

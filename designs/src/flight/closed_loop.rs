@@ -100,6 +100,9 @@ pub struct FlightLoop {
     pub sample_period: f64,
     /// Which law implementation runs.
     pub laws: LawSource,
+    /// Sector flown when the plan has none: straight and level, northbound from
+    /// the origin at the plan's initial altitude and airspeed.
+    fallback: Sector,
 }
 
 impl FlightLoop {
@@ -135,6 +138,17 @@ impl FlightLoop {
                 variant,
             },
         };
+        let fallback = Sector {
+            name: "hold",
+            segment: Segment::Line {
+                p0: [0.0, 0.0],
+                chi: 0.0,
+                length: f64::INFINITY,
+            },
+            roll: super::plan::Roll::Upright,
+            vd: plan.v0,
+            hd: plan.h0,
+        };
         Self {
             plant,
             att,
@@ -150,6 +164,7 @@ impl FlightLoop {
             progress: Progress::new(),
             sample_period: 0.02,
             laws: LawSource::Generated,
+            fallback,
         }
     }
 
@@ -159,7 +174,7 @@ impl FlightLoop {
             .progress
             .index
             .min(self.plan.sectors.len().saturating_sub(1));
-        &self.plan.sectors[i]
+        self.plan.sectors.get(i).unwrap_or(&self.fallback)
     }
 
     /// Initial closed-loop state: trimmed level flight at the plan's start (the

@@ -427,8 +427,11 @@ pub fn reproduce(out_dir: &Path) -> Result<Reproduction, ExampleError> {
         let run = sim::fly(lp, nominal_duration(&plan), 1e-6, 0.05)?;
         run.recording
             .write_csv(out_dir.join(format!("flight_{name}.csv")))?;
-        rep.figures
-            .extend(figures(&run.recording, &plan, out_dir, tag)?);
+        let mut figs = figures(&run.recording, &plan, out_dir, tag)?;
+        for f in &mut figs {
+            f.caption = format!("[{name}] {}", f.caption);
+        }
+        rep.figures.extend(figs);
         rep.claims.extend(claims(&run.recording, &plan, name));
     }
     Ok(rep)
@@ -451,7 +454,7 @@ pub fn claims(rec: &Recording, plan: &FlightPlan, scenario: &str) -> Vec<Claim> 
                 "[{scenario}] sector {name}: airspeed and attitude errors -> 0 after {tr:.1} s"
             ),
             measured: format!(
-                "max |V - V_d| = {:.2} m/s, max attitude error = {:.2} deg (t = {:.0}-{:.0} s)",
+                "max |V - V_d| = {:.2} m/s, max attitude error = {:.3} deg (t = {:.0}-{:.0} s)",
                 st.airspeed,
                 st.attitude.to_degrees(),
                 st.span.0 + tr,
