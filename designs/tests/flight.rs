@@ -706,7 +706,7 @@ fn derivation_texts_read_as_the_paper() {
 /// Bad input is an error or a defined behaviour, never a panic.
 #[test]
 fn bad_inputs_do_not_panic() {
-    assert!(FlightPlan::paper_sectors(5..3).is_none());
+    assert!(FlightPlan::paper_sectors(core::ops::Range { start: 5, end: 3 }).is_none());
     assert!(FlightPlan::paper_sectors(0..20).is_none());
     let mut empty = FlightPlan::paper();
     empty.sectors.clear();
