@@ -20,6 +20,11 @@ use crate::validate::{Checked, Kind};
 use iandi_expr::{Cmp, Ctx, Id};
 use std::collections::BTreeMap;
 
+/// Random points for the numeric structure checks of A (symmetry when not
+/// symbolic, definiteness, rank): enough to be convincing, few enough to keep the
+/// expansion fast in unoptimised proc-macro builds.
+const STRUCTURE_POINTS: usize = 64;
+
 /// A shaped value of expression ids.
 #[derive(Clone, Debug)]
 pub enum Val {
@@ -1750,8 +1755,9 @@ impl<'a> Eng<'a> {
         let mut sym_symbolic = true;
         let mut sym_numeric = true;
         let mut rng = Rng::new(0xa5a5_0042);
-        let envs: Vec<BTreeMap<String, f64>> =
-            (0..200).map(|_| self.sample_env(&mut rng)).collect();
+        let envs: Vec<BTreeMap<String, f64>> = (0..STRUCTURE_POINTS)
+            .map(|_| self.sample_env(&mut rng))
+            .collect();
         for i in 0..q {
             for j in (i + 1)..q {
                 let d = self.cx.sub(a[i][j], a[j][i]);
@@ -1778,7 +1784,7 @@ impl<'a> Eng<'a> {
         s.push_str(if sym_symbolic {
             "; A is symmetric (symbolic)"
         } else {
-            "; A is symmetric (numerically, 200 points)"
+            "; A is symmetric (numerically, at deterministic random points)"
         });
         // Definiteness and rank one, numerically.
         let mut nsd = true;

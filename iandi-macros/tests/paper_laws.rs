@@ -267,11 +267,20 @@ fn derivation_texts_read_as_the_paper() {
     let vs = vs::VisualServo::derivation();
     let zd = compact(vs.get("zdot_closed[0]").expect("zdot").text);
     // −|s|²((a/a_m) cos z − 1) = −a s0² cos z/a_m − a s1² cos z/a_m + s0² + s1²
-    assert_eq!(zd, "-a*s_0^2*cos(z)/a_m-a*s_1^2*cos(z)/a_m+s_0^2+s_1^2", "visual servo zdot");
+    assert_eq!(
+        zd, "-a*s_0^2*cos(z)/a_m-a*s_1^2*cos(z)/a_m+s_0^2+s_1^2",
+        "visual servo zdot"
+    );
     let w = compact(vs.get("w_closed[0]").expect("w").text);
     // sᵀ(s + ẋ* + ẍ*)
-    assert_eq!(w, "s_0*xs_ddot_0+s_0*xs_dot_0+s_0^2+s_1*xs_ddot_1+s_1*xs_dot_1+s_1^2", "visual servo w");
-    assert!(vs.symbols.iter().any(|(n, m)| *n == "s_0" && m.contains("x_0 - xs_0 - xs_dot_0")));
+    assert_eq!(
+        w, "s_0*xs_ddot_0+s_0*xs_dot_0+s_0^2+s_1*xs_ddot_1+s_1*xs_dot_1+s_1^2",
+        "visual servo w"
+    );
+    assert!(vs
+        .symbols
+        .iter()
+        .any(|(n, m)| *n == "s_0" && m.contains("x_0 - xs_0 - xs_dot_0")));
     let wr = wr::WingRock::derivation();
     // −γ ψ_0 ψᵀz with ψ_0 = 1
     assert_eq!(
