@@ -1,0 +1,337 @@
+//! Generated controllers against hand-written Rust for the same laws (issue #8).
+//!
+//! Every group times the generated code (`design!` expansions in `iandi-designs`)
+//! and an independent hand-written implementation of the paper's equations in the
+//! same run, so the ratio is what matters. The hand-written wing-rock and boost
+//! baselines live in `bench/handwritten/src` (dependency-free modules, written from
+//! the paper, shared with the peer comparison of `bench/peers`); Example 1 and the
+//! visual servo baselines are written below.
+//!
+//! Run: `cargo bench --bench paper` (or `-- wing_rock` for one group).
+
+use std::hint::black_box;
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use iandi::designs::boost::Boost;
+use iandi::designs::example1::Example1;
+use iandi::designs::visual_servo::VisualServo;
+use iandi::designs::wing_rock::WingRock;
+use iandi_runtime::{solve, Dopri5, OdeSystem};
+
+#[path = "../bench/handwritten/src/wing_rock.rs"]
+#[allow(dead_code)]
+mod wing_rock_hand;
+
+#[path = "../bench/handwritten/src/boost.rs"]
+#[allow(dead_code)]
+mod boost_hand;
+
+use boost_hand::BoostHand;
+use wing_rock_hand::{WingRockHand, THETA_TRUE};
+
+/// Deterministic pseudo-random test points (SplitMix64), so both sides see the same inputs.
+fn points<const N: usize>(n: usize, scale: &[f64; N], seed: u64) -> Vec<[f64; N]> {
+    let mut s = seed;
+    let mut next = move || {
+        s = s.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = s;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        (z >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    (0..n)
+        .map(|_| core::array::from_fn(|i| scale[i] * next()))
+        .collect()
+}
+
+fn rel_err(a: &[f64], b: &[f64]) -> f64 {
+    let num: f64 = a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum();
+    let den: f64 = b.iter().map(|y| y * y).sum();
+    (num / den.max(1e-300)).sqrt()
+}
+
+// ---------------------------------------------------------------- wing rock
+
+struct WingRockHandLoop(WingRockHand);
+impl OdeSystem for WingRockHandLoop {
+    type State = [f64; 8];
+    #[inline]
+    fn rhs(&self, _t: f64, x: &[f64; 8], dx: &mut [f64; 8]) {
+        *dx = self.0.closed_loop_rhs(x, &THETA_TRUE);
+    }
+}
+
+fn wing_rock(c: &mut Criterion) {
+    let gen = WingRock::default();
+    let gen_loop = gen.closed_loop(THETA_TRUE);
+    let hand = WingRockHand::default();
+    let hand_loop = WingRockHandLoop(hand);
+    let pts = points(256, &[0.5, 1.0, 5.0, 20.0, 20.0, 5.0, 5.0, 1.0], 1);
+    // Same numbers before timing: a faster wrong rhs is no result.
+    for p in &pts {
+        let mut a = [0.0; 8];
+        let mut b = [0.0; 8];
+        gen_loop.rhs(0.0, p, &mut a);
+        hand_loop.rhs(0.0, p, &mut b);
+        assert!(
+            rel_err(&a, &b) < 1e-12,
+            "generated and hand-written rhs differ at {p:?}"
+        );
+    }
+
+    let mut g = c.benchmark_group("wing_rock/control_update");
+    g.throughput(Throughput::Elements(pts.len() as u64));
+    g.bench_function("generated", |bch| {
+        bch.iter(|| {
+            let mut acc = 0.0;
+            for p in &pts {
+                let y = [p[0], p[1], p[2]];
+                let th = [p[3], p[4], p[5], p[6], p[7]];
+                let u = gen.control(black_box(&y), black_box(&th), &[]);
+                let w = gen.update(&y, &th, &u, &[]);
+                acc += u[0] + w[0] + w[1] + w[2] + w[3] + w[4];
+            }
+            acc
+        })
+    });
+    g.bench_function("hand-written", |bch| {
+        bch.iter(|| {
+            let mut acc = 0.0;
+            for p in &pts {
+                let y = [p[0], p[1], p[2]];
+                let th = [p[3], p[4], p[5], p[6], p[7]];
+                let (u, w) = hand.control_update(black_box(&y), black_box(&th));
+                acc += u + w[0] + w[1] + w[2] + w[3] + w[4];
+            }
+            acc
+        })
+    });
+    g.finish();
+
+    let mut g = c.benchmark_group("wing_rock/closed_loop_rhs");
+    g.throughput(Throughput::Elements(pts.len() as u64));
+    g.bench_function("generated", |bch| bch.iter(|| rhs_sum(&gen_loop, &pts)));
+    g.bench_function("hand-written", |bch| bch.iter(|| rhs_sum(&hand_loop, &pts)));
+    g.finish();
+
+    let x0 = [0.4, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+    let method = Dopri5::new(1e-8, 1e-10);
+    let mut g = c.benchmark_group("wing_rock/simulate_10s_rtol1e-8");
+    g.bench_function("generated", |bch| {
+        bch.iter(|| solve(black_box(&gen_loop), 0.0, x0, 10.0, &method, |_, _| {}).map(|s| s.x[0]))
+    });
+    g.bench_function("hand-written", |bch| {
+        bch.iter(|| solve(black_box(&hand_loop), 0.0, x0, 10.0, &method, |_, _| {}).map(|s| s.x[0]))
+    });
+    g.finish();
+}
+
+fn rhs_sum<S: OdeSystem<State = [f64; N]>, const N: usize>(sys: &S, pts: &[[f64; N]]) -> f64 {
+    let mut acc = 0.0;
+    let mut dx = [0.0; N];
+    for p in pts {
+        sys.rhs(0.0, black_box(p), &mut dx);
+        acc += dx.iter().sum::<f64>();
+    }
+    acc
+}
+
+// ------------------------------------------------------------------- boost
+
+/// The generated closed loop orders its state `[y, il, E_hat, il_hat]`; the
+/// hand-written one `[il, y, theta_hat_1, theta_hat_2]`.
+struct BoostHandLoop(BoostHand, f64, f64);
+impl OdeSystem for BoostHandLoop {
+    type State = [f64; 4];
+    #[inline]
+    fn rhs(&self, _t: f64, x: &[f64; 4], dx: &mut [f64; 4]) {
+        let h = self
+            .0
+            .closed_loop_rhs(&[x[1], x[0], x[2], x[3]], self.1, self.2);
+        *dx = [h[1], h[0], h[2], h[3]];
+    }
+}
+
+fn boost(c: &mut Criterion) {
+    let e = 10.0;
+    let mut gen_loop = Boost::default().closed_loop([e, 0.0]);
+    gen_loop.reference = |_t| [15.0];
+    let hand_loop = BoostHandLoop(BoostHand::default(), e, 15.0);
+    let pts: Vec<[f64; 4]> = points(256, &[10.0, 1.0, 4.0, 4.0], 2)
+        .into_iter()
+        .map(|p| [15.0 + p[0], 1.5 + p[1], p[2], p[3]])
+        .collect();
+    for p in &pts {
+        let mut a = [0.0; 4];
+        let mut b = [0.0; 4];
+        gen_loop.rhs(0.0, p, &mut a);
+        hand_loop.rhs(0.0, p, &mut b);
+        assert!(
+            rel_err(&a, &b) < 1e-12,
+            "boost rhs differ at {p:?}: {a:?} vs {b:?}"
+        );
+    }
+    let mut g = c.benchmark_group("boost/closed_loop_rhs");
+    g.throughput(Throughput::Elements(pts.len() as u64));
+    g.bench_function("generated", |bch| bch.iter(|| rhs_sum(&gen_loop, &pts)));
+    g.bench_function("hand-written", |bch| bch.iter(|| rhs_sum(&hand_loop, &pts)));
+    g.finish();
+
+    let x0 = [0.0, 0.0, 0.0, 0.0];
+    let method = Dopri5::new(1e-8, 1e-10);
+    let mut g = c.benchmark_group("boost/simulate_40ms_averaged_rtol1e-8");
+    g.bench_function("generated", |bch| {
+        bch.iter(|| solve(black_box(&gen_loop), 0.0, x0, 0.04, &method, |_, _| {}).map(|s| s.x[0]))
+    });
+    g.bench_function("hand-written", |bch| {
+        bch.iter(|| solve(black_box(&hand_loop), 0.0, x0, 0.04, &method, |_, _| {}).map(|s| s.x[0]))
+    });
+    g.finish();
+}
+
+// --------------------------------------------------------------- example 1
+
+/// Example 1 by hand from (14), (17)-(19): u = -kx - (θ̂ + γx³/3)x², w = γkx³.
+struct Example1Hand {
+    k: f64,
+    gamma: f64,
+    theta: f64,
+}
+impl OdeSystem for Example1Hand {
+    type State = [f64; 2];
+    #[inline]
+    fn rhs(&self, _t: f64, x: &[f64; 2], dx: &mut [f64; 2]) {
+        let (xx, th) = (x[0], x[1]);
+        let x2 = xx * xx;
+        let u = -self.k * xx - (th + self.gamma * x2 * xx / 3.0) * x2;
+        *dx = [self.theta * x2 + u, self.gamma * self.k * x2 * xx];
+    }
+}
+
+// ------------------------------------------------------------ visual servo
+
+/// Visual servo (26)-(27) by hand: s = x - x* - x*', u = -e^{-J(θ̂+|s|²/2)} s / a_m,
+/// θ̂' = sᵀ(s + x*' + x*''), plant ẋ = a e^{Jθ} u.
+struct VisualServoHand {
+    a_m: f64,
+    a: f64,
+    theta: f64,
+    r: [f64; 6],
+}
+impl OdeSystem for VisualServoHand {
+    type State = [f64; 3];
+    #[inline]
+    fn rhs(&self, _t: f64, x: &[f64; 3], dx: &mut [f64; 3]) {
+        let r = &self.r;
+        let s = [x[0] - r[0] - r[2], x[1] - r[1] - r[3]];
+        let est = x[2] + 0.5 * (s[0] * s[0] + s[1] * s[1]);
+        let (se, ce) = est.sin_cos();
+        // e^{-J est} s = [c s0 + s s1, -s s0 + c s1]
+        let u = [
+            -(ce * s[0] + se * s[1]) / self.a_m,
+            -(-se * s[0] + ce * s[1]) / self.a_m,
+        ];
+        let (st, ct) = self.theta.sin_cos();
+        let w = s[0] * (s[0] + r[2] + r[4]) + s[1] * (s[1] + r[3] + r[5]);
+        *dx = [
+            self.a * (ct * u[0] - st * u[1]),
+            self.a * (st * u[0] + ct * u[1]),
+            w,
+        ];
+    }
+}
+
+const VS_REF: [f64; 6] = [0.1, 0.1, 0.01, -0.02, 0.003, 0.001];
+
+fn small_designs(c: &mut Criterion) {
+    let gen = Example1::default().closed_loop([2.0]);
+    let hand = Example1Hand {
+        k: 1.0,
+        gamma: 1.0,
+        theta: 2.0,
+    };
+    let pts = points(256, &[2.0, 3.0], 3);
+    for p in &pts {
+        let (mut a, mut b) = ([0.0; 2], [0.0; 2]);
+        gen.rhs(0.0, p, &mut a);
+        hand.rhs(0.0, p, &mut b);
+        assert!(rel_err(&a, &b) < 1e-12, "example1 rhs differ at {p:?}");
+    }
+    let mut g = c.benchmark_group("example1/closed_loop_rhs");
+    g.throughput(Throughput::Elements(pts.len() as u64));
+    g.bench_function("generated", |bch| bch.iter(|| rhs_sum(&gen, &pts)));
+    g.bench_function("hand-written", |bch| bch.iter(|| rhs_sum(&hand, &pts)));
+    g.finish();
+
+    let mut gen = VisualServo::default().closed_loop([1.0]);
+    gen.uncertain = [0.7];
+    gen.reference = |_t| VS_REF;
+    let hand = VisualServoHand {
+        a_m: 0.5,
+        a: 0.7,
+        theta: 1.0,
+        r: VS_REF,
+    };
+    let pts = points(256, &[0.5, 0.5, 3.0], 4);
+    for p in &pts {
+        let (mut a, mut b) = ([0.0; 3], [0.0; 3]);
+        gen.rhs(0.0, p, &mut a);
+        hand.rhs(0.0, p, &mut b);
+        assert!(
+            rel_err(&a, &b) < 1e-12,
+            "visual servo rhs differ at {p:?}: {a:?} {b:?}"
+        );
+    }
+    let mut g = c.benchmark_group("visual_servo/closed_loop_rhs");
+    g.throughput(Throughput::Elements(pts.len() as u64));
+    g.bench_function("generated", |bch| bch.iter(|| rhs_sum(&gen, &pts)));
+    g.bench_function("hand-written", |bch| bch.iter(|| rhs_sum(&hand, &pts)));
+    g.finish();
+}
+
+// ------------------------------------------------------------------- sweep
+
+/// Sweep throughput: `n` 10 s wing-rock I&I runs at rtol 1e-8 with random initial
+/// conditions and θ perturbations, in parallel on every core (rayon).
+fn sweep(c: &mut Criterion) {
+    let mut g = c.benchmark_group("wing_rock/sweep_runs");
+    g.sample_size(10);
+    for n in [1000usize] {
+        g.throughput(Throughput::Elements(n as u64));
+        g.bench_with_input(BenchmarkId::new("generated", n), &n, |bch, &n| {
+            bch.iter(|| {
+                let report = iandi_runtime::sweep(
+                    n,
+                    7,
+                    |_i, rng| {
+                        let mut theta = THETA_TRUE;
+                        for t in theta.iter_mut() {
+                            *t *= 1.0 + rng.range(-0.2, 0.2);
+                        }
+                        let sys = WingRock::default().closed_loop(theta);
+                        let x0 = [
+                            rng.range(-0.6, 0.6),
+                            rng.range(-0.5, 0.5),
+                            0.0,
+                            0.0,
+                            0.0,
+                            0.0,
+                            0.0,
+                            0.0,
+                        ];
+                        let s = solve(&sys, 0.0, x0, 10.0, &Dopri5::new(1e-8, 1e-10), |_, _| {})?;
+                        Ok(vec![s.x[0].abs()])
+                    },
+                    &["final_abs_x1"],
+                    false,
+                );
+                black_box(report)
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, wing_rock, boost, small_designs, sweep);
+criterion_main!(benches);
