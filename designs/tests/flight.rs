@@ -497,7 +497,7 @@ fn generated_attitude_law_equals_the_hand_transcription() {
         let r = [
             ed[0], ed[1], ed[2], edd[0], edd[1], edd[2], eddd[0], eddd[1], eddd[2], qs,
         ];
-        let (u, w, m) = generated::attitude_step(&d, &y, &th_hat, &r);
+        let (u, w, m) = generated::attitude_step(&d, &y, &th_hat, &r, None);
         for i in 0..3 {
             close(u[i], hand.delta[i], "delta_f");
             close(m[i], hand.moment_est[i], "moment estimate");
@@ -727,4 +727,23 @@ fn bad_inputs_do_not_panic() {
         rtol: Some(-1.0),
     };
     assert!(flight::Flight.simulate("turn", &bad).is_err());
+}
+
+/// A small Monte-Carlo sweep (aerodynamics ±30 %, actuator lag 30–80 ms): the
+/// upright sectors 1–3 are flown as claimed by every perturbed aircraft; same
+/// seed, same rows. (The inverted sectors are not robust to this spread: see the
+/// report in `flight/mod.rs`; the test only prints them.)
+#[test]
+fn small_sweep_over_aerodynamics_is_robust_upright_and_deterministic() {
+    let a = flight::Flight
+        .sweep(6, 42, false)
+        .expect("has a sweep")
+        .expect("runs");
+    let b = flight::monte_carlo(6, 42, false).expect("runs");
+    assert_eq!(a.rows, b.rows);
+    assert_eq!(a.metrics.len(), flight::SWEEP_METRICS.len());
+    for row in &a.rows {
+        println!("{row:?}");
+        assert!(row[2] < 1.0 && row[3] < 1.0 && row[4] < 2.0, "{row:?}");
+    }
 }

@@ -82,6 +82,10 @@ pub struct Signals {
 pub struct FlightLoop {
     /// Truth plant.
     pub plant: Plant,
+    /// What the controller knows of the airframe: inertia, wing geometry, air
+    /// density and the control derivatives (B of (39)); its aerodynamic
+    /// stability derivatives are never read by the controller.
+    pub known: super::aerosonde::Aerosonde,
     /// Attitude design gains (and known inertia).
     pub att: AttitudeGains,
     /// Airspeed design gains.
@@ -100,6 +104,11 @@ pub struct FlightLoop {
     pub sample_period: f64,
     /// Which law implementation runs.
     pub laws: LawSource,
+    /// Surface-command limit known to the controller (rad), `None` by default
+    /// (the paper's setting: limits unknown). With `Some(l)` the generated
+    /// attitude law clips its command and its update law sees the clipped
+    /// command (anti-windup of the estimator); the hand transcription ignores it.
+    pub command_limit: Option<f64>,
     /// Sector flown when the plan has none: straight and level, northbound from
     /// the origin at the plan's initial altitude and airspeed.
     fallback: Sector,
@@ -150,6 +159,7 @@ impl FlightLoop {
             hd: plan.h0,
         };
         Self {
+            known: plant.airframe.clone(),
             plant,
             att,
             air,
@@ -164,6 +174,7 @@ impl FlightLoop {
             progress: Progress::new(),
             sample_period: 0.02,
             laws: LawSource::Generated,
+            command_limit: None,
             fallback,
         }
     }
@@ -282,12 +293,12 @@ impl FlightLoop {
             .output([x[I_VD], x[I_VD + 1]], sector.vd, 0.0);
         let theta_hat: [f64; 6] = x[I_THETA..I_THETA + 6].try_into().unwrap_or([0.0; 6]);
         let f_hat: [f64; 3] = x[I_F..I_F + 3].try_into().unwrap_or([0.0; 3]);
-        let bmat = self.plant.airframe.control_matrix(ad.va.max(1.0));
+        let bmat = self.known.control_matrix(ad.va.max(1.0));
         let (delta, thd, m_est) = match self.laws {
             LawSource::Generated => {
                 let h = super::aerosonde::matvec(&self.att.inertia, &omega);
                 let y = [euler[0], euler[1], euler[2], h[0], h[1], h[2]];
-                let a = &self.plant.airframe;
+                let a = &self.known;
                 let qs = 0.5 * a.rho * ad.va.max(1.0).powi(2) * a.s;
                 let r = [
                     ed[0], ed[1], ed[2], edd[0], edd[1], edd[2], eddd[0], eddd[1], eddd[2], qs,
@@ -297,6 +308,7 @@ impl FlightLoop {
                     &y,
                     &theta_hat,
                     &r,
+                    self.command_limit,
                 )
             }
             LawSource::Hand => match attitude(

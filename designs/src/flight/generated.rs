@@ -62,13 +62,24 @@ pub fn airspeed_linear(g: &AirspeedGains) -> AirspeedLinear {
 }
 
 /// Attitude: `y = [φ, θ, ψ, h]`, `r = [φ_d, φ̇_d, φ̈_d, q̄S]` (the generated order).
+///
+/// `limit`: optional surface-command limit known to the controller (rad); the
+/// command is clipped and the update law sees the clipped command (anti-windup).
+/// `None` (the default of the loop) is the paper's design, which does not know
+/// the actuators' limits.
 pub fn attitude_step(
     d: &Attitude,
     y: &[f64; 6],
     theta_hat: &[f64; 6],
     r: &[f64; 10],
+    limit: Option<f64>,
 ) -> ([f64; 3], [f64; 6], [f64; 3]) {
-    let u = d.control(y, theta_hat, r);
+    let mut u = d.control(y, theta_hat, r);
+    if let Some(l) = limit {
+        for v in u.iter_mut() {
+            *v = v.clamp(-l, l);
+        }
+    }
     let w = d.update(y, theta_hat, &u, r);
     let m = d.outputs(y, theta_hat, &u, r);
     (u, w, m)

@@ -36,6 +36,15 @@
 //! * The inverted turn (sector 5, roll ≈ 137°) needs ≈ 13–17° of elevator (C_m0 >
 //!   0, a large static margin and α ≈ −5°) of the ±25° available; it works with the
 //!   bank-only lateral guidance described in [`guidance_laws`].
+//! * Robustness ([`monte_carlo`], `iandi sweep flight`): with the 13 aerodynamic
+//!   stability coefficients scaled by 1 + U(−0.3, 0.3) and τ ~ U(30, 80) ms, 100
+//!   flights (seed 7): sectors 1–3 as claimed in 99, the whole plan as claimed in
+//!   90, control lost after the 180° roll in 7. The failures start when the
+//!   elevator saturates in inverted flight: the controller does not know the
+//!   limit, the estimator attributes the missing moment to ϑ and winds up. With
+//!   the limit known to the controller ([`closed_loop::FlightLoop::command_limit`],
+//!   the update law then sees the clipped command) the failing draws we checked
+//!   no longer lose control, but the inverted path error stays large (≈ 60–190 m).
 
 pub mod aerosonde;
 pub mod airspeed;
@@ -51,10 +60,10 @@ pub mod sim;
 use std::path::Path;
 
 use crate::registry::{
-    Claim, Example, ExampleError, FigureOut, Reproduction, RunOptions, ScenarioInfo,
+    Claim, Example, ExampleError, FigureOut, Reproduction, RunOptions, ScenarioInfo, SweepOut,
 };
 use closed_loop::FlightLoop;
-use iandi_runtime::{Derivation, Figure, Recording, SimError, Style};
+use iandi_runtime::{sweep, Derivation, Figure, Recording, Rng, SimError, Style};
 use laws::AirspeedVariant;
 use plan::FlightPlan;
 
@@ -196,9 +205,111 @@ impl Example for Flight {
     fn simulate(&self, scenario: &str, opts: &RunOptions) -> Result<Recording, SimError> {
         run_scenario(scenario, opts).map(|r| r.recording)
     }
+    fn sweep(&self, runs: usize, seed: u64, progress: bool) -> Option<Result<SweepOut, SimError>> {
+        Some(monte_carlo(runs, seed, progress))
+    }
     fn reproduce(&self, out_dir: &Path) -> Result<Reproduction, ExampleError> {
         reproduce(out_dir)
     }
+}
+
+/// Aerodynamic coefficients perturbed in [`monte_carlo`] (never read by the
+/// controller): lift, drag, pitching-moment and lateral stability derivatives.
+pub fn perturb_airframe(a: &mut aerosonde::Aerosonde, rng: &mut Rng, rel: f64) {
+    let coeffs: [&mut f64; 13] = [
+        &mut a.c_l0,
+        &mut a.c_l_alpha,
+        &mut a.c_d_p,
+        &mut a.c_m0,
+        &mut a.c_m_alpha,
+        &mut a.c_m_q,
+        &mut a.c_y_beta,
+        &mut a.c_ell_beta,
+        &mut a.c_ell_p,
+        &mut a.c_ell_r,
+        &mut a.c_n_beta,
+        &mut a.c_n_p,
+        &mut a.c_n_r,
+    ];
+    for c in coeffs {
+        *c *= 1.0 + rng.range(-rel, rel);
+    }
+}
+
+/// Metric names of [`monte_carlo`]: worst sector values after the transient,
+/// separately for sectors 1–3 (upright, before the 180° roll) and 4–8 (the roll,
+/// inverted flight and the rest of the plan).
+pub const SWEEP_METRICS: [&str; 9] = [
+    "tau_surface_s",
+    "completed",
+    "s1_3_max_airspeed_err_mps",
+    "s1_3_max_attitude_err_deg",
+    "s1_3_max_final_path_err_m",
+    "s4_8_max_airspeed_err_mps",
+    "s4_8_max_attitude_err_deg",
+    "s4_8_max_final_altitude_err_m",
+    "s4_8_max_path_err_m",
+];
+
+/// Monte-Carlo sweep of the whole plan: the 13 aerodynamic stability
+/// coefficients of [`perturb_airframe`] each scaled by `1 + U(−0.3, 0.3)` and the
+/// surface time constant drawn from U(0.03, 0.08) s; the controller (gains,
+/// known inertia and control derivatives) is unchanged. Per run: the worst
+/// sector values of the claims (after the 8 s transient), see [`SWEEP_METRICS`].
+pub fn monte_carlo(runs: usize, seed: u64, progress: bool) -> Result<SweepOut, SimError> {
+    let report = sweep(
+        runs,
+        seed,
+        |_i, rng| {
+            let sc = &scenarios()[0];
+            let mut lp = scenario_loop(sc).ok_or(SimError::InvalidSpan {
+                t0: 0.0,
+                t1: f64::NAN,
+            })?;
+            perturb_airframe(&mut lp.plant.airframe, rng, 0.3);
+            lp.plant.actuators.tau_surface = rng.range(0.03, 0.08);
+            let t_end = nominal_duration(&lp.plan);
+            let tau = lp.plant.actuators.tau_surface;
+            let n = lp.plan.sectors.len();
+            let run = sim::fly(lp, t_end, 1e-6, 0.05)?;
+            let st = sector_stats(&run.recording, TRANSIENT);
+            let worst = |lo: usize, hi: usize, f: &dyn Fn(&SectorStats) -> f64| {
+                st.iter()
+                    .filter(|s| s.index >= lo && s.index < hi.min(n))
+                    .map(f)
+                    .fold(0.0_f64, f64::max)
+            };
+            Ok(vec![
+                tau,
+                if run.completed_at.is_some() { 1.0 } else { 0.0 },
+                worst(0, 3, &|s| s.airspeed),
+                worst(0, 3, &|s| s.attitude.to_degrees()),
+                worst(0, 3, &|s| s.path_final),
+                worst(3, n, &|s| s.airspeed),
+                worst(3, n, &|s| s.attitude.to_degrees()),
+                worst(3, n, &|s| s.altitude_final),
+                worst(3, n, &|s| s.path_max),
+            ])
+        },
+        &SWEEP_METRICS,
+        progress,
+    );
+    let failed = report.len() - report.n_ok();
+    let rows = report
+        .runs
+        .into_iter()
+        .map(|r| r.unwrap_or_else(|_| vec![f64::NAN; SWEEP_METRICS.len()]))
+        .collect();
+    Ok(SweepOut {
+        metrics: SWEEP_METRICS.iter().map(|s| s.to_string()).collect(),
+        rows,
+        description: format!(
+            "{runs} flights of the whole plan (seed {seed}, {failed} failed: rows of NaN): 13 aerodynamic \
+             stability coefficients x (1 + U(-0.3, 0.3)), surface lag tau ~ U(0.03, 0.08) s; worst sector \
+             values after the {TRANSIENT} s transient; {:.2} s wall time",
+            report.elapsed.as_secs_f64()
+        ),
+    })
 }
 
 /// Per-sector statistics of a flight recording (after a transient).

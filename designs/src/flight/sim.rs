@@ -114,7 +114,7 @@ pub fn sample_row(lp: &FlightLoop, t: f64, x: &[f64; NX]) -> Vec<f64> {
     let om = [x[ix::P], x[ix::Q], x[ix::R]];
     let surf = [x[ix::DA], x[ix::DE], x[ix::DR]];
     let (f_true, m_true) = lp.plant.airframe.aero(nu, om, surf);
-    let bd = matvec(&lp.plant.airframe.control_matrix(s.va.max(1.0)), &surf);
+    let bd = matvec(&lp.known.control_matrix(s.va.max(1.0)), &surf);
     let e_psi = wrap(euler[2] - s.euler_d[2]);
     let mut row = vec![
         t,
