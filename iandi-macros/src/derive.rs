@@ -119,6 +119,8 @@ pub struct Derived {
     /// Manifolds (flattened entries).
     pub manifolds: Vec<(String, Vec<Id>)>,
     pub outputs: Vec<(String, Vec<Id>)>,
+    /// Input bounds (lo, hi) per input element, expressions of constants.
+    pub bounds: Vec<Option<(Id, Id)>>,
     /// Input bounds (lo, hi) per input element, as expressions of constants.
     pub laws: Vec<Law>,
     pub symbols: Vec<(String, String)>,
@@ -157,6 +159,8 @@ struct Eng<'a> {
     names: Names,
     syms: BTreeMap<String, Id>,
     let_cache: BTreeMap<(String, Mode), Val>,
+    /// `let` names bound to atoms while integrating w.r.t. them (bypasses the cache).
+    let_override: BTreeMap<String, Val>,
     /// (symbol id, next-level symbol id or None)
     ref_next: Vec<(Id, Option<Id>)>,
     measured_ids: Vec<Id>,
@@ -254,6 +258,7 @@ impl<'a> Eng<'a> {
             names: Names::default(),
             syms: BTreeMap::new(),
             let_cache: BTreeMap::new(),
+            let_override: BTreeMap::new(),
             ref_next: Vec::new(),
             measured_ids: Vec::new(),
             est_ids: Vec::new(),
@@ -596,8 +601,12 @@ impl<'a> Eng<'a> {
             Some(Kind::Nominal) | Some(Kind::Known) | Some(Kind::Gain) => Val::S(self.sym(n)),
             Some(Kind::Reference { len, .. }) => self.ref_val(n, len, 0, sp)?,
             Some(Kind::Let) | Some(Kind::Manifold) => {
+                if let Some(v) = self.let_override.get(n) {
+                    return Some(v.clone());
+                }
                 let key = (n.to_string(), mode);
-                if let Some(v) = self.let_cache.get(&key) {
+                let cacheable = self.let_override.is_empty();
+                if let Some(v) = self.let_cache.get(&key).filter(|_| cacheable) {
                     return Some(v.clone());
                 }
                 let body = self
@@ -608,7 +617,9 @@ impl<'a> Eng<'a> {
                     .find(|l| l.name == n)
                     .map(|l| l.value.clone())?;
                 let v = self.eval(&body, mode)?;
-                self.let_cache.insert(key, v.clone());
+                if cacheable {
+                    self.let_cache.insert(key, v.clone());
+                }
                 v
             }
             _ => {
@@ -836,14 +847,27 @@ impl<'a> Eng<'a> {
                 self.map1(v, &mut |s, e| Some(s.total_partial(e, x, j)))
             }
             "integrate" => {
-                let v = self.eval(&args[0], mode)?;
-                let x = self.integration_var(&args[1], mode)?;
-                let (var, back) = x;
+                let (var, back) = self.integration_var(&args[1], mode)?;
+                // w.r.t. a `let h`: evaluate the integrand with `h` kept atomic.
+                let v = match back {
+                    Some((_, atom)) => {
+                        let ExprKind::Name(h) = &args[1].kind else {
+                            return None;
+                        };
+                        let saved = self.let_override.insert(h.clone(), Val::S(atom));
+                        let v = self.eval(&args[0], mode);
+                        match saved {
+                            Some(old) => self.let_override.insert(h.clone(), old),
+                            None => self.let_override.remove(h),
+                        };
+                        v?
+                    }
+                    None => self.eval(&args[0], mode)?,
+                };
                 let out = self.map1(v, &mut |s, e| {
-                    let e = match back {
-                        Some((body, atom)) => s.atomize(e, body, atom, args[0].sp)?,
-                        None => e,
-                    };
+                    if let Some((body, _)) = back {
+                        s.check_through(e, body, args[0].sp)?;
+                    }
                     let r = s.cx.integrate(e, var);
                     s.lift_err(args[0].sp, r)
                 })?;
@@ -979,17 +1003,16 @@ impl<'a> Eng<'a> {
         Some((self.scalar(e, Mode::Plant)?, None))
     }
 
-    /// Replaces occurrences of `body` inside `e` by `atom` (structural).
-    fn atomize(&mut self, e: Id, body: Id, atom: Id, sp: Sp) -> Option<Id> {
-        let r = self.cx.subs(e, &[(body, atom)]);
+    /// `integrate(e, h)`: `e` (with `h` atomic) must not depend on the states of `h`.
+    fn check_through(&mut self, e: Id, body: Id, sp: Sp) -> Option<()> {
         for y in self.measured_ids.clone() {
-            if self.cx.depends_on(body, y) && self.cx.depends_on(r, y) {
+            if self.cx.depends_on(body, y) && self.cx.depends_on(e, y) {
                 let name = self.cx.symbol_name(y).unwrap_or("x").to_string();
-                self.err(sp, format!("the integrand depends on `{name}` other than through the integration variable; integrate(e, h) needs e written as a function of h"));
+                self.err(sp, format!("the integrand depends on `{name}` other than through the integration variable; integrate(e, h) needs e written in terms of h"));
                 return None;
             }
         }
-        Some(r)
+        Some(())
     }
 
     /// ∂e/∂x + Σ_i ∂e/∂E_i · ∂β_i/∂x (j: index of x among the measured states).
@@ -1205,6 +1228,7 @@ impl<'a> Eng<'a> {
 
         // Control laws.
         let mut control: Vec<Option<Id>> = vec![None; self.input_ids.len()];
+        let mut bounds_out: Vec<Option<(Id, Id)>> = vec![None; self.input_ids.len()];
         for c in &d.controls {
             let off = self.input_offset(&c.input);
             let dim = d
@@ -1250,6 +1274,9 @@ impl<'a> Eng<'a> {
                     if !same {
                         *l = self.cx.sat(*l, lo, hi);
                     }
+                }
+                for k in 0..dim {
+                    bounds_out[off + k] = Some((lo, hi));
                 }
             }
             for (k, l) in law.iter().enumerate() {
@@ -1427,6 +1454,7 @@ impl<'a> Eng<'a> {
             control,
             manifolds,
             outputs,
+            bounds: bounds_out,
             laws,
             symbols,
             invariance,

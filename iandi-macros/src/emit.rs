@@ -257,26 +257,28 @@ pub fn emit(d: &Design, _c: &Checked, x: &Derived) -> TokenStream {
         })
         .collect();
 
-    // Input bounds.
+    // Input bounds (expressions of constants, through the expression emitter).
+    let mut bound_ids = Vec::new();
+    for (lo, hi) in x.bounds.iter().flatten() {
+        bound_ids.push(*lo);
+        bound_ids.push(*hi);
+    }
+    let bounds_code = iandi_expr::emit::emit_block(&x.cx, &bound_ids, &|name: &str| {
+        base.get(name)
+            .cloned()
+            .unwrap_or_else(|| quote!(::core::f64::NAN))
+    });
+    let bound_bindings = &bounds_code.bindings;
+    let mut bo = bounds_code.outputs.iter();
     let mut bounds: Vec<TokenStream> = Vec::new();
-    for inp in &d.inputs {
-        for _ in 0..inp.decl.dim() {
-            match &inp.bounds {
-                Some((lo, hi)) => {
-                    let f = |e: &crate::ast::Expr| -> TokenStream {
-                        match &e.kind {
-                            crate::ast::ExprKind::Name(n) => {
-                                let i = Ident::new(n, Span::call_site());
-                                quote!(self.#i)
-                            }
-                            _ => lit_f64(const_value(e).unwrap_or(f64::NAN)),
-                        }
-                    };
-                    let (l, h) = (f(lo), f(hi));
-                    bounds.push(quote!((#l, #h)));
-                }
-                None => bounds.push(quote!((::core::f64::NEG_INFINITY, ::core::f64::INFINITY))),
-            }
+    for b in &x.bounds {
+        let pair = match b {
+            Some(_) => bo.next().cloned().zip(bo.next().cloned()),
+            None => None,
+        };
+        match pair {
+            Some((lo, hi)) => bounds.push(quote!((#lo, #hi))),
+            None => bounds.push(quote!((::core::f64::NEG_INFINITY, ::core::f64::INFINITY))),
         }
     }
 
@@ -578,6 +580,7 @@ pub fn emit(d: &Design, _c: &Checked, x: &Derived) -> TokenStream {
             /// Bounds `(lo, hi)` of each input (infinite where none is declared).
             #[inline]
             pub fn input_bounds(&self) -> [(f64, f64); #lm] {
+                #(#bound_bindings)*
                 [#(#bounds),*]
             }
 

@@ -393,7 +393,21 @@ impl<'a> V<'a> {
                     e.sp,
                     format!("a default value must be a number, found {}", s.describe()),
                 );
+                return;
             }
+        }
+        if !reads.is_empty() {
+            self.check_reads(&reads, Ctx::Value, "a default value", None);
+            return;
+        }
+        match crate::derive::const_value(e) {
+            Some(v) if v.is_finite() => {}
+            Some(_) => self.err(e.sp, "this default value is not a finite number".into()),
+            None => self.err(
+                e.sp,
+                "a default value is a constant expression: numbers with + - * / ^ and sqrt, exp, ln, sin, cos, tan, atan, abs (no names)"
+                    .into(),
+            ),
         }
     }
 
