@@ -1656,18 +1656,22 @@ impl<'a> Eng<'a> {
     }
 
     /// Random environment for the numeric checks: states, estimates, z, inputs and
-    /// references uniform in [-1.5, 1.5]; gains, knowns, nominals at their defaults;
-    /// uncertain constants at their nominal values.
+    /// references uniform in [-1.5, 1.5]; gains, knowns, nominals at their defaults
+    /// times a factor in [0.5, 1.5]; uncertain constants at their nominal values.
     fn sample_env(&self, rng: &mut Rng) -> BTreeMap<String, f64> {
         let mut env = BTreeMap::new();
         for (name, _) in self.syms.iter() {
             env.insert(name.clone(), rng.sym(1.5));
         }
+        // Constants near their defaults (same sign and scale, factor in [0.5, 1.5]):
+        // an identity must not hold only because of one particular gain value.
         for k in self.d.knowns.iter().chain(&self.d.gains) {
-            env.insert(k.name.clone(), const_value(&k.value).unwrap_or(1.0));
+            let f = 1.0 + 0.5 * rng.sym(1.0);
+            env.insert(k.name.clone(), f * const_value(&k.value).unwrap_or(1.0));
         }
         for u in &self.d.uncertain {
-            let v = const_value(&u.value).unwrap_or(1.0);
+            let f = 1.0 + 0.5 * rng.sym(1.0);
+            let v = f * const_value(&u.value).unwrap_or(1.0);
             env.insert(u.nominal.clone(), v);
             env.insert(u.name.clone(), v);
         }
@@ -1739,7 +1743,7 @@ impl<'a> Eng<'a> {
                     self.err(
                         sp,
                         format!(
-                            "the manifold z = 0 is not invariant: zdot[{i}] at z = 0 (nominal values exact) is `{txt}`, which is {v:.3e} at a test point, not 0; check the update law / beta / plant"
+                            "the manifold z = 0 is not invariant: zdot[{i}] at z = 0 (nominal values exact, control law substituted) is `{txt}`, which is {v:.3e} at a random test point, not 0; check the update law, beta and the plant"
                         ),
                     );
                     return None;

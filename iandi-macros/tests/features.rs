@@ -71,7 +71,10 @@ mod numeric_invariance {
 #[test]
 fn invariance_falls_back_to_random_points() {
     let inv = numeric_invariance::Ex1Tanh::derivation().invariance;
-    assert!(inv.starts_with("numeric") && inv.contains("200 deterministic random points"), "{inv}");
+    assert!(
+        inv.starts_with("numeric") && inv.contains("200 deterministic random points"),
+        "{inv}"
+    );
 }
 
 fn close(a: f64, b: f64) -> bool {
