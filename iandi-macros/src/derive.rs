@@ -1844,12 +1844,42 @@ impl<'a> Eng<'a> {
                 "; negative semidefinite (numerically, eigenvalues at {valid} points)"
             ));
             if rank_one {
-                s.push_str("; rank one: A = -c v v^T");
+                match self.rank_one_symbolic(&a) {
+                    Some(k) => {
+                        let akk = self.cx.to_text(a[k][k]);
+                        s.push_str(&format!(
+                            "; rank one (symbolic): A = A[:,{k}] A[{k},:] / A[{k}][{k}] with A[{k}][{k}] = {akk}, i.e. A = -c v v^T"
+                        ));
+                    }
+                    None => s.push_str("; rank one (numerically): A = -c v v^T"),
+                }
             }
         } else if valid > 0 {
             s.push_str("; not negative semidefinite everywhere (numerically)");
         }
         (s, a)
+    }
+}
+
+impl Eng<'_> {
+    /// A symmetric A is rank one iff A_ij A_kk = A_ik A_kj for a nonzero pivot A_kk;
+    /// returns the pivot when the simplifier proves every identity.
+    fn rank_one_symbolic(&mut self, a: &[Vec<Id>]) -> Option<usize> {
+        let q = a.len();
+        let k = (0..q).find(|k| !self.cx.is_zero(a[*k][*k]))?;
+        for i in 0..q {
+            for j in i..q {
+                let p = self.cx.mul(&[a[i][j], a[k][k]]);
+                let r = self.cx.mul(&[a[i][k], a[k][j]]);
+                let d = self.cx.sub(p, r);
+                let d = self.cx.expand(d);
+                let d = self.cx.simplify(d);
+                if !self.cx.is_zero(d) {
+                    return None;
+                }
+            }
+        }
+        Some(k)
     }
 }
 
