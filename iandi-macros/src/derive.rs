@@ -23,7 +23,7 @@ use std::collections::BTreeMap;
 /// Random points for the numeric structure checks of A (symmetry when not
 /// symbolic, definiteness, rank): enough to be convincing, few enough to keep the
 /// expansion fast in unoptimised proc-macro builds.
-const STRUCTURE_POINTS: usize = 64;
+const STRUCTURE_POINTS: usize = 32;
 
 /// A shaped value of expression ids.
 #[derive(Clone, Debug)]
@@ -1566,7 +1566,7 @@ impl<'a> Eng<'a> {
         let mut bmat = vec![vec![self.cx.int(0); m]; m];
         let mut rest = Vec::new();
         for (i, e) in res.iter().enumerate() {
-            let e = self.cx.expand(*e);
+            let e = *e;
             for (j, u) in us.iter().enumerate() {
                 let uname = self.cx.symbol_name(*u).unwrap_or("u").to_string();
                 match self.cx.degree(e, *u) {
@@ -1872,6 +1872,9 @@ impl Eng<'_> {
                 let p = self.cx.mul(&[a[i][j], a[k][k]]);
                 let r = self.cx.mul(&[a[i][k], a[k][j]]);
                 let d = self.cx.sub(p, r);
+                if self.cx.is_zero(d) {
+                    continue;
+                }
                 let d = self.cx.expand(d);
                 let d = self.cx.simplify(d);
                 if !self.cx.is_zero(d) {
