@@ -297,7 +297,8 @@ fn small_designs(c: &mut Criterion) {
 fn sweep(c: &mut Criterion) {
     let mut g = c.benchmark_group("wing_rock/sweep_runs");
     g.sample_size(10);
-    for n in [1000usize] {
+    {
+        let n = 1000usize;
         g.throughput(Throughput::Elements(n as u64));
         g.bench_with_input(BenchmarkId::new("generated", n), &n, |bch, &n| {
             bch.iter(|| {
