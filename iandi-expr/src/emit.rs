@@ -446,7 +446,10 @@ fn top(e: &IrExpr, sym: &dyn Fn(&str) -> TokenStream) -> TokenStream {
                 }
                 Func::Sign => {
                     let v = &a[0];
-                    quote!(if #v > 0.0_f64 { 1.0_f64 } else if #v < 0.0_f64 { -1.0_f64 } else { #v })
+                    // Branchless: two compares and a subtraction (LLVM emits
+                    // compare-and-mask, no jump to mispredict); the NaN test
+                    // becomes a select.
+                    quote!(if #v.is_nan() { #v } else { ((#v > 0.0_f64) as i32 - (#v < 0.0_f64) as i32) as f64 })
                 }
                 Func::Sqrt => {
                     let x = &a[0];
