@@ -104,6 +104,22 @@ impl Code {
 
 /// Build the IR program for `outputs` (see the module docs for the CSE rule).
 pub fn program(cx: &Ctx, outputs: &[Id]) -> Program {
+    program_with(cx, &[], outputs)
+}
+
+/// [`program`] where the symbols named in `defs` stand for expressions:
+/// `(name, value)` makes every occurrence of the symbol `name` read `value`,
+/// which is computed once (a binding) before its first use. The values may
+/// use other defined symbols (not cyclically). This fuses laws that feed each
+/// other (a control law into the plant) into one straight-line program, so
+/// their common subexpressions are shared.
+pub fn program_with(cx: &Ctx, defs: &[(&str, Id)], outputs: &[Id]) -> Program {
+    let def_of = |n: Id| -> Option<Id> {
+        match cx.node(n) {
+            Node::Sym(s) => defs.iter().find(|(d, _)| *d == &**s).map(|&(_, v)| v),
+            _ => None,
+        }
+    };
     // use counts over the DAG
     let mut uses: HashMap<Id, usize> = HashMap::new();
     let mut order: Vec<Id> = Vec::new();
@@ -123,7 +139,13 @@ pub fn program(cx: &Ctx, outputs: &[Id]) -> Program {
             continue;
         }
         stack.push((n, true));
-        let kids = cx.children(n);
+        let kids = match def_of(n) {
+            Some(v) => {
+                force.insert(v, ());
+                vec![v]
+            }
+            None => cx.children(n),
+        };
         if let Node::Func {
             func: Func::Sign,
             args,
@@ -143,10 +165,17 @@ pub fn program(cx: &Ctx, outputs: &[Id]) -> Program {
     let mut b = Builder {
         cx,
         tmp: HashMap::new(),
+        alias: HashMap::new(),
         assigns: Vec::new(),
     };
     for &n in &order {
         let leaf = matches!(cx.node(n), Node::Num(_) | Node::Sym(_));
+        if let Some(v) = def_of(n) {
+            // a defined symbol reads its value (a binding unless a leaf)
+            let r = b.lower_ref(v);
+            b.alias.insert(n, r);
+            continue;
+        }
         if !leaf && (uses.get(&n).copied().unwrap_or(0) > 1 || force.contains_key(&n)) {
             let v = b.lower(n);
             let k = b.assigns.len();
@@ -164,6 +193,8 @@ pub fn program(cx: &Ctx, outputs: &[Id]) -> Program {
 struct Builder<'a> {
     cx: &'a Ctx,
     tmp: HashMap<Id, usize>,
+    /// defined symbols: what they read
+    alias: HashMap<Id, IrExpr>,
     assigns: Vec<(usize, IrExpr)>,
 }
 
@@ -171,7 +202,10 @@ impl Builder<'_> {
     fn lower_ref(&self, n: Id) -> IrExpr {
         match self.tmp.get(&n) {
             Some(&k) => IrExpr::Tmp(k),
-            None => self.lower(n),
+            None => match self.alias.get(&n) {
+                Some(a) => a.clone(),
+                None => self.lower(n),
+            },
         }
     }
 
@@ -219,7 +253,10 @@ impl Builder<'_> {
     fn lower(&self, n: Id) -> IrExpr {
         match self.cx.node(n) {
             Node::Num(v) => IrExpr::Lit(*v),
-            Node::Sym(s) => IrExpr::Sym(s.to_string()),
+            Node::Sym(s) => match self.alias.get(&n) {
+                Some(a) => a.clone(),
+                None => IrExpr::Sym(s.to_string()),
+            },
             Node::Add { constant, terms } => {
                 let mut parts = Vec::with_capacity(terms.len() + 1);
                 for &(t, c) in terms {
@@ -258,7 +295,18 @@ impl Builder<'_> {
 /// expression that binds at least as tightly as a method call (a path, field
 /// access, index, or parenthesised expression), e.g. `quote!(self.gamma)`.
 pub fn emit_block(cx: &Ctx, outputs: &[Id], sym: &dyn Fn(&str) -> TokenStream) -> Code {
-    let p = program(cx, outputs);
+    let p = optimize(&program(cx, outputs));
+    lower_program(&p, sym)
+}
+
+/// [`emit_block`] with symbol definitions (see [`program_with`]).
+pub fn emit_block_with(
+    cx: &Ctx,
+    defs: &[(&str, Id)],
+    outputs: &[Id],
+    sym: &dyn Fn(&str) -> TokenStream,
+) -> Code {
+    let p = optimize(&program_with(cx, defs, outputs));
     lower_program(&p, sym)
 }
 
@@ -515,4 +563,362 @@ fn top(e: &IrExpr, sym: &dyn Fn(&str) -> TokenStream) -> TokenStream {
             }
         }
     }
+}
+
+// ------------------------------------------------------------------ IR rewrites
+
+/// Rewrite a program for speed without changing what it computes beyond
+/// rounding (each rule is exact in real arithmetic; see [`optimize_expr`]).
+pub fn optimize(p: &Program) -> Program {
+    let mut depth: Vec<u32> = Vec::with_capacity(p.assigns.len());
+    let mut assigns = Vec::with_capacity(p.assigns.len());
+    for (k, v) in &p.assigns {
+        let v = optimize_expr(v, &depth);
+        let need = k + 1;
+        if depth.len() < need {
+            depth.resize(need, 0);
+        }
+        depth[*k] = latency(&v, &depth);
+        assigns.push((*k, v));
+    }
+    let outputs = p.outputs.iter().map(|o| optimize_expr(o, &depth)).collect();
+    Program { assigns, outputs }
+}
+
+/// Rewrites, bottom up:
+///
+/// 1. *Common factors* (a greedy Horner scheme): in a sum, the factor (a base
+///    with its smallest exponent) found in the most product terms (at least
+///    two) is taken out, `a·b + a·c + d → a·(b + c) + d`, recursively in both
+///    parts; it saves multiplications.
+/// 2. *Cancelling a monomial into a sum*: `m·(p − x/m + q) → m·(p + q) − x` when
+///    terms of the sum divide by every factor of the monomial `m` (a control
+///    solved as `−rest/(1/τ)` loses a division).
+/// 3. *Negation into sums*: `−(a − b) → −a + b`, `−(−a) → a` (exact).
+/// 4. *Balanced evaluation order*: sums and products of three or more operands
+///    are combined pairwise, always the two operands that a simple latency
+///    model says are ready first (Huffman order, ties in the original order),
+///    so that independent work overlaps instead of one long serial chain.
+pub fn optimize_expr(e: &IrExpr, depth: &[u32]) -> IrExpr {
+    balance_all(rewrite(e), depth)
+}
+
+/// Map `f` over the direct children of `e`.
+fn map_children(e: &IrExpr, f: &mut dyn FnMut(&IrExpr) -> IrExpr) -> IrExpr {
+    match e {
+        IrExpr::Neg(a) => IrExpr::Neg(Box::new(f(a))),
+        IrExpr::Sum(parts) => IrExpr::Sum(parts.iter().map(|(n, p)| (*n, f(p))).collect()),
+        IrExpr::Prod(n, d) => IrExpr::Prod(n.iter().map(&mut *f).collect(), d.iter().map(&mut *f).collect()),
+        IrExpr::Powi(b, k) => IrExpr::Powi(Box::new(f(b)), *k),
+        IrExpr::Sqrt(b) => IrExpr::Sqrt(Box::new(f(b))),
+        IrExpr::Powf(b, x) => IrExpr::Powf(Box::new(f(b)), Box::new(f(x))),
+        IrExpr::Call(g, a) => IrExpr::Call(*g, a.iter().map(&mut *f).collect()),
+        other => other.clone(),
+    }
+}
+
+/// Rules 1–3, bottom up.
+fn rewrite(e: &IrExpr) -> IrExpr {
+    let e = map_children(e, &mut rewrite);
+    let e = match e {
+        IrExpr::Sum(parts) => factor_sum(parts),
+        other => other,
+    };
+    let e = match e {
+        IrExpr::Prod(n, d) if d.is_empty() => cancel_into_sum(n),
+        other => other,
+    };
+    match e {
+        IrExpr::Neg(a) => match *a {
+            IrExpr::Neg(b) => *b,
+            IrExpr::Sum(parts) => IrExpr::Sum(parts.into_iter().map(|(n, p)| (!n, p)).collect()),
+            other => IrExpr::Neg(Box::new(other)),
+        },
+        other => other,
+    }
+}
+
+/// Rule 4, bottom up.
+fn balance_all(e: IrExpr, depth: &[u32]) -> IrExpr {
+    let e = map_children(&e, &mut |c| balance_all(c.clone(), depth));
+    balance(e, depth)
+}
+
+/// A term of a sum as a product: `(literals and non-power factors, powers)`.
+/// Returns the factor list `(base, exponent)` (literals are not factors).
+fn monomial(e: &IrExpr) -> Option<(Vec<IrExpr>, Vec<(IrExpr, i32)>)> {
+    fn push(f: &IrExpr, lits: &mut Vec<IrExpr>, fs: &mut Vec<(IrExpr, i32)>) {
+        match f {
+            IrExpr::Lit(_) => lits.push(f.clone()),
+            IrExpr::Powi(b, k) if *k > 0 => add_factor(fs, b, *k),
+            other => add_factor(fs, other, 1),
+        }
+    }
+    let mut lits = Vec::new();
+    let mut fs = Vec::new();
+    match e {
+        IrExpr::Prod(n, d) if d.is_empty() => n.iter().for_each(|f| push(f, &mut lits, &mut fs)),
+        IrExpr::Prod(..) | IrExpr::Sum(_) | IrExpr::Neg(_) => return None,
+        other => push(other, &mut lits, &mut fs),
+    }
+    Some((lits, fs))
+}
+
+fn add_factor(fs: &mut Vec<(IrExpr, i32)>, b: &IrExpr, k: i32) {
+    match fs.iter_mut().find(|(x, _)| x == b) {
+        Some((_, e)) => *e = e.saturating_add(k),
+        None => fs.push((b.clone(), k)),
+    }
+}
+
+fn from_monomial(lits: Vec<IrExpr>, fs: Vec<(IrExpr, i32)>) -> IrExpr {
+    let mut n = lits;
+    for (b, k) in fs {
+        if k == 1 {
+            n.push(b);
+        } else if k > 1 {
+            n.push(IrExpr::Powi(Box::new(b), k));
+        }
+    }
+    match n.len() {
+        0 => IrExpr::Lit(Num::ONE),
+        1 => n.pop().unwrap_or(IrExpr::Lit(Num::ONE)),
+        _ => IrExpr::Prod(n, vec![]),
+    }
+}
+
+/// Rule 1 (greedy common-factor extraction).
+fn factor_sum(parts: Vec<(bool, IrExpr)>) -> IrExpr {
+    if parts.len() < 2 {
+        return IrExpr::Sum(parts);
+    }
+    let monos: Vec<Option<(Vec<IrExpr>, Vec<(IrExpr, i32)>)>> =
+        parts.iter().map(|(_, p)| monomial(p)).collect();
+    // the base in the most terms (first seen wins ties), with its least exponent
+    let mut best: Option<(IrExpr, usize, i32)> = None;
+    let mut seen: Vec<&IrExpr> = Vec::new();
+    for m in monos.iter().flatten() {
+        for (b, _) in &m.1 {
+            if seen.contains(&b) {
+                continue;
+            }
+            seen.push(b);
+            let mut count = 0;
+            let mut least = i32::MAX;
+            for (_, fs) in monos.iter().flatten() {
+                if let Some((_, k)) = fs.iter().find(|(x, _)| x == b) {
+                    count += 1;
+                    least = least.min(*k);
+                }
+            }
+            if count >= 2 && best.as_ref().is_none_or(|(_, c, _)| count > *c) {
+                best = Some((b.clone(), count, least));
+            }
+        }
+    }
+    let Some((base, _, least)) = best else {
+        return IrExpr::Sum(parts);
+    };
+    let mut inner = Vec::new();
+    let mut rest = Vec::new();
+    let mut at = None;
+    for ((neg, p), m) in parts.into_iter().zip(monos) {
+        match m {
+            Some((lits, mut fs)) if fs.iter().any(|(x, _)| *x == base) => {
+                at.get_or_insert(rest.len());
+                for f in fs.iter_mut() {
+                    if f.0 == base {
+                        f.1 -= least;
+                    }
+                }
+                inner.push((neg, from_monomial(lits, fs)));
+            }
+            _ => rest.push((neg, p)),
+        }
+    }
+    let inner = factor_sum(inner);
+    let factor = from_monomial(vec![], vec![(base, least)]);
+    let term = IrExpr::Prod(vec![factor, inner], vec![]);
+    rest.insert(at.unwrap_or(0), (false, term));
+    if rest.len() == 1 {
+        return rest.pop().map(|(_, t)| t).unwrap_or(IrExpr::Lit(Num::ZERO));
+    }
+    match factor_sum(rest) {
+        IrExpr::Sum(p) => IrExpr::Sum(p),
+        other => IrExpr::Sum(vec![(false, other)]),
+    }
+}
+
+/// Rule 2: `m·(… ± x/m …)` with `m` a product of non-sum factors.
+fn cancel_into_sum(num: Vec<IrExpr>) -> IrExpr {
+    let sums: Vec<usize> = (0..num.len())
+        .filter(|&i| matches!(num[i], IrExpr::Sum(_)))
+        .collect();
+    if sums.len() != 1 || num.len() < 2 {
+        return IrExpr::Prod(num, vec![]);
+    }
+    let si = sums[0];
+    let m: Vec<&IrExpr> = num
+        .iter()
+        .enumerate()
+        .filter(|&(i, f)| i != si && !matches!(f, IrExpr::Lit(_)))
+        .map(|(_, f)| f)
+        .collect();
+    let lits: Vec<IrExpr> = num
+        .iter()
+        .enumerate()
+        .filter(|&(i, f)| i != si && matches!(f, IrExpr::Lit(_)))
+        .map(|(_, f)| f.clone())
+        .collect();
+    let IrExpr::Sum(parts) = &num[si] else {
+        return IrExpr::Prod(num, vec![]);
+    };
+    // literals would have to be multiplied into the cancelled terms too
+    if m.is_empty() || !lits.is_empty() {
+        return IrExpr::Prod(num, vec![]);
+    }
+    let cancels = |p: &IrExpr| -> Option<IrExpr> {
+        let IrExpr::Prod(n, d) = p else { return None };
+        let mut d = d.clone();
+        for f in &m {
+            let i = d.iter().position(|x| x == *f)?;
+            d.remove(i);
+        }
+        let mut n = n.clone();
+        Some(match (n.len(), d.len()) {
+            (0, 0) => IrExpr::Lit(Num::ONE),
+            (1, 0) => n.pop().unwrap_or(IrExpr::Lit(Num::ONE)),
+            _ => IrExpr::Prod(n, d),
+        })
+    };
+    let mut out = Vec::new();
+    let mut rest = Vec::new();
+    for (neg, p) in parts {
+        match cancels(p) {
+            Some(c) => out.push((*neg, c)),
+            None => rest.push((*neg, p.clone())),
+        }
+    }
+    if out.is_empty() {
+        return IrExpr::Prod(num, vec![]);
+    }
+    if !rest.is_empty() {
+        let mut n: Vec<IrExpr> = m.into_iter().cloned().collect();
+        n.push(IrExpr::Sum(rest));
+        out.push((false, IrExpr::Prod(n, vec![])));
+    }
+    IrExpr::Sum(out)
+}
+
+/// Estimated latency in cycles (for ordering only; never affects values).
+fn latency(e: &IrExpr, depth: &[u32]) -> u32 {
+    const ADD: u32 = 4;
+    match e {
+        IrExpr::Lit(_) | IrExpr::Sym(_) => 0,
+        IrExpr::Tmp(k) => depth.get(*k).copied().unwrap_or(0),
+        IrExpr::Neg(a) => latency(a, depth) + 1,
+        IrExpr::Sum(p) => {
+            let l: Vec<u32> = p.iter().map(|(_, x)| latency(x, depth)).collect();
+            huffman_depth(l, ADD)
+        }
+        IrExpr::Prod(n, d) => {
+            let ln = huffman_depth(n.iter().map(|x| latency(x, depth)).collect(), ADD);
+            if d.is_empty() {
+                ln
+            } else {
+                let ld = huffman_depth(d.iter().map(|x| latency(x, depth)).collect(), ADD);
+                ln.max(ld) + 14
+            }
+        }
+        IrExpr::Powi(b, k) => {
+            let bits = 32 - k.unsigned_abs().leading_zeros();
+            latency(b, depth) + ADD * bits.max(1) + if *k < 0 { 14 } else { 0 }
+        }
+        IrExpr::Sqrt(b) => latency(b, depth) + 18,
+        IrExpr::Powf(b, x) => latency(b, depth).max(latency(x, depth)) + 60,
+        IrExpr::Call(f, a) => {
+            let l = a.iter().map(|x| latency(x, depth)).max().unwrap_or(0);
+            l + match f {
+                Func::Abs => 1,
+                Func::Sign | Func::Min | Func::Max | Func::Sat | Func::Ite(_) => 4,
+                _ => 40,
+            }
+        }
+    }
+}
+
+fn huffman_depth(mut l: Vec<u32>, op: u32) -> u32 {
+    if l.is_empty() {
+        return 0;
+    }
+    l.sort_unstable();
+    while l.len() > 1 {
+        let a = l.remove(0);
+        let b = l.remove(0);
+        let c = a.max(b) + op;
+        let at = l.partition_point(|&x| x <= c);
+        l.insert(at, c);
+    }
+    l[0]
+}
+
+/// Rule 4: pairwise combination in order of readiness.
+fn balance(e: IrExpr, depth: &[u32]) -> IrExpr {
+    match e {
+        IrExpr::Sum(parts) if parts.len() > 2 => {
+            // (ready, sequence, negated, expr)
+            let mut q: Vec<(u32, usize, bool, IrExpr)> = parts
+                .into_iter()
+                .enumerate()
+                .map(|(i, (n, x))| (latency(&x, depth), i, n, x))
+                .collect();
+            let mut seq = q.len();
+            while q.len() > 1 {
+                q.sort_by_key(|t| (t.0, t.1));
+                let (ra, _, na, a) = q.remove(0);
+                let (rb, _, nb, b) = q.remove(0);
+                let (neg, parts) = match (na, nb) {
+                    (false, false) => (false, vec![(false, a), (false, b)]),
+                    (false, true) => (false, vec![(false, a), (true, b)]),
+                    (true, false) => (false, vec![(false, b), (true, a)]),
+                    (true, true) => (true, vec![(false, a), (false, b)]),
+                };
+                q.push((ra.max(rb) + 4, seq, neg, IrExpr::Sum(parts)));
+                seq += 1;
+            }
+            let (_, _, neg, x) = q.remove(0);
+            if neg {
+                IrExpr::Sum(vec![(true, x)])
+            } else {
+                x
+            }
+        }
+        IrExpr::Prod(n, d) if n.len() > 2 || d.len() > 2 => {
+            let n = balance_factors(n, depth);
+            let d = balance_factors(d, depth);
+            IrExpr::Prod(n, d)
+        }
+        other => other,
+    }
+}
+
+fn balance_factors(f: Vec<IrExpr>, depth: &[u32]) -> Vec<IrExpr> {
+    if f.len() <= 2 {
+        return f;
+    }
+    let mut q: Vec<(u32, usize, IrExpr)> = f
+        .into_iter()
+        .enumerate()
+        .map(|(i, x)| (latency(&x, depth), i, x))
+        .collect();
+    let mut seq = q.len();
+    while q.len() > 2 {
+        q.sort_by_key(|t| (t.0, t.1));
+        let (ra, _, a) = q.remove(0);
+        let (rb, _, b) = q.remove(0);
+        q.push((ra.max(rb) + 4, seq, IrExpr::Prod(vec![a, b], vec![])));
+        seq += 1;
+    }
+    q.sort_by_key(|t| (t.0, t.1));
+    q.into_iter().map(|t| t.2).collect()
 }

@@ -57,6 +57,28 @@ impl<'a> Em<'a> {
         let outputs = &code.outputs;
         quote! { #(#bindings)* [#(#outputs),*] }
     }
+
+    /// Like [`Em::block`], with symbols standing for expressions
+    /// (`iandi_expr::emit::program_with`): one program, shared bindings.
+    fn fused(&self, defs: &[(&str, Id)], outs: &[Id], env: &Env) -> TokenStream {
+        let code = iandi_expr::emit::emit_block_with(
+            &self.x.cx,
+            defs,
+            outs,
+            &|name: &str| -> TokenStream {
+                match env.get(name) {
+                    Some(t) => t.clone(),
+                    None => {
+                        self.missing.borrow_mut().push(name.to_string());
+                        quote!(::core::f64::NAN)
+                    }
+                }
+            },
+        );
+        let bindings = &code.bindings;
+        let outputs = &code.outputs;
+        quote! { #(#bindings)* [#(#outputs),*] }
+    }
 }
 
 pub fn emit(d: &Design, _c: &Checked, x: &Derived) -> TokenStream {
@@ -164,6 +186,22 @@ pub fn emit(d: &Design, _c: &Checked, x: &Derived) -> TokenStream {
     let update_body = em.block(&x.w, &with_yeu);
     let plant_body = em.block(&x.plant, &plant_env);
     let zdot_body = em.block(&x.zdot, &zenv);
+    // closed loop: plant and update law in one program, the inputs defined as the
+    // control law (computed once, shared with everything else), states read from
+    // `x` (the measured ones equal `y`), estimates from `__e`
+    let mut loop_env = plant_env.clone();
+    for (i, e) in nm.est.iter().enumerate() {
+        let i = usize_lit(i);
+        loop_env.insert(e.est.clone(), quote!(__e[#i]));
+    }
+    let loop_defs: Vec<(&str, Id)> = nm
+        .inputs
+        .iter()
+        .zip(&x.control)
+        .map(|(u, &c)| (u.as_str(), c))
+        .collect();
+    let loop_outs: Vec<Id> = x.plant.iter().chain(&x.w).copied().collect();
+    let loop_body = em.fused(&loop_defs, &loop_outs, &loop_env);
     let man_ids: Vec<Id> = x
         .manifolds
         .iter()
@@ -241,19 +279,6 @@ pub fn emit(d: &Design, _c: &Checked, x: &Derived) -> TokenStream {
         .map(|i| {
             let ii = usize_lit(n + i);
             quote!(xc[#ii])
-        })
-        .collect();
-    let copy_x: Vec<TokenStream> = (0..n)
-        .map(|k| {
-            let k = usize_lit(k);
-            quote!(__out[#k] = __dx[#k];)
-        })
-        .collect();
-    let copy_h: Vec<TokenStream> = (0..q)
-        .map(|i| {
-            let ii = usize_lit(n + i);
-            let i = usize_lit(i);
-            quote!(__out[#ii] = __w[#i];)
         })
         .collect();
 
@@ -591,13 +616,7 @@ pub fn emit(d: &Design, _c: &Checked, x: &Derived) -> TokenStream {
                 let theta_hat: [f64; #lq] = [#(#xc_h),*];
                 let y = Self::measure(&x);
                 let __e = self.estimate(&y, &theta_hat, r);
-                let u = self.control_at(&y, &__e, r);
-                let __dx = self.plant(&x, &u, theta, uncertain, r);
-                let __w = self.update_at(&y, &__e, &u, r);
-                let mut __out = [0.0_f64; #lnc];
-                #(#copy_x)*
-                #(#copy_h)*
-                __out
+                #loop_body
             }
 
             /// The closed loop with true parameters `theta`, uncertain constants at
