@@ -120,6 +120,25 @@ pub fn program_with(cx: &Ctx, defs: &[(&str, Id)], outputs: &[Id]) -> Program {
             _ => None,
         }
     };
+    let base_kids = |n: Id| -> Vec<Id> {
+        match def_of(n) {
+            Some(v) => vec![v],
+            None => cx.children(n),
+        }
+    };
+    let split = shared_partial_sums(cx, outputs, &base_kids);
+    // children after sharing partial sums: `A = B + rest` reads B
+    let kids_of = |n: Id| -> Vec<Id> {
+        match (split.get(&n), cx.node(n)) {
+            (Some(&b), Node::Add { terms, .. }) => {
+                let inner = add_terms(cx, b);
+                let mut k = vec![b];
+                k.extend(terms.iter().filter(|t| !inner.contains(t)).map(|t| t.0));
+                k
+            }
+            _ => base_kids(n),
+        }
+    };
     // use counts over the DAG
     let mut uses: HashMap<Id, usize> = HashMap::new();
     let mut order: Vec<Id> = Vec::new();
@@ -139,13 +158,10 @@ pub fn program_with(cx: &Ctx, defs: &[(&str, Id)], outputs: &[Id]) -> Program {
             continue;
         }
         stack.push((n, true));
-        let kids = match def_of(n) {
-            Some(v) => {
-                force.insert(v, ());
-                vec![v]
-            }
-            None => cx.children(n),
-        };
+        if let Some(v) = def_of(n) {
+            force.insert(v, ());
+        }
+        let kids = kids_of(n);
         if let Node::Func {
             func: Func::Sign,
             args,
@@ -166,6 +182,7 @@ pub fn program_with(cx: &Ctx, defs: &[(&str, Id)], outputs: &[Id]) -> Program {
         cx,
         tmp: HashMap::new(),
         alias: HashMap::new(),
+        split,
         assigns: Vec::new(),
     };
     for &n in &order {
@@ -190,11 +207,81 @@ pub fn program_with(cx: &Ctx, defs: &[(&str, Id)], outputs: &[Id]) -> Program {
     }
 }
 
+/// The `(term, coefficient)` list of a sum node (empty for other nodes).
+fn add_terms(cx: &Ctx, n: Id) -> &[(Id, Num)] {
+    match cx.node(n) {
+        Node::Add { terms, .. } => terms,
+        _ => &[],
+    }
+}
+
+/// Partial-sum sharing: for every sum `A` reachable from `outputs`, the largest
+/// other reachable sum `B` whose terms (with their coefficients) are a proper
+/// subset of `A`'s, and whose constant is zero or `A`'s; `A` is then computed
+/// as `B + (the remaining terms)`, so `B` is evaluated once. Ties go to the
+/// earlier-created node (deterministic).
+fn shared_partial_sums(
+    cx: &Ctx,
+    outputs: &[Id],
+    kids: &dyn Fn(Id) -> Vec<Id>,
+) -> HashMap<Id, Id> {
+    let mut seen: HashMap<Id, ()> = HashMap::new();
+    let mut sums: Vec<Id> = Vec::new();
+    let mut stack: Vec<Id> = outputs.to_vec();
+    while let Some(n) = stack.pop() {
+        if seen.insert(n, ()).is_some() {
+            continue;
+        }
+        if let Node::Add { terms, .. } = cx.node(n) {
+            if terms.len() >= 2 {
+                sums.push(n);
+            }
+        }
+        stack.extend(kids(n));
+    }
+    sums.sort();
+    let mut split = HashMap::new();
+    for &a in &sums {
+        let Node::Add {
+            constant: ca,
+            terms: ta,
+        } = cx.node(a)
+        else {
+            continue;
+        };
+        let mut best: Option<(usize, Id)> = None;
+        for &b in &sums {
+            let Node::Add {
+                constant: cb,
+                terms: tb,
+            } = cx.node(b)
+            else {
+                continue;
+            };
+            if b == a || tb.len() >= ta.len() || !(cb.is_zero() || cb == ca) {
+                continue;
+            }
+            if best.is_some_and(|(k, _)| tb.len() <= k) {
+                continue;
+            }
+            if tb.iter().all(|t| ta.contains(t)) {
+                best = Some((tb.len(), b));
+            }
+        }
+        if let Some((_, b)) = best {
+            split.insert(a, b);
+        }
+    }
+    split
+}
+
 struct Builder<'a> {
     cx: &'a Ctx,
     tmp: HashMap<Id, usize>,
     /// defined symbols: what they read
     alias: HashMap<Id, IrExpr>,
+    /// sums computed as another (shared) sum plus the remaining terms
+    split: HashMap<Id, Id>,
     assigns: Vec<(usize, IrExpr)>,
 }
 
@@ -259,7 +346,18 @@ impl Builder<'_> {
             },
             Node::Add { constant, terms } => {
                 let mut parts = Vec::with_capacity(terms.len() + 1);
-                for &(t, c) in terms {
+                let mut constant = *constant;
+                let mut inner: &[(Id, Num)] = &[];
+                if let Some(&b) = self.split.get(&n) {
+                    parts.push((false, self.lower_ref(b)));
+                    inner = add_terms(self.cx, b);
+                    if let Node::Add { constant: cb, .. } = self.cx.node(b) {
+                        if !cb.is_zero() {
+                            constant = Num::ZERO;
+                        }
+                    }
+                }
+                for &(t, c) in terms.iter().filter(|t| !inner.contains(t)) {
                     let body = if c.abs().is_one() {
                         self.lower_ref(t)
                     } else {
