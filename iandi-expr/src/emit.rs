@@ -20,12 +20,20 @@
 //! * Functions call `f64` methods: `sin() cos() tan() atan() asin() acos()
 //!   tanh() exp() ln() abs()`, `y.atan2(x)`, `a.min(b)`, `a.max(b)`;
 //!   `sat(v, lo, hi)` is `v.max(lo).min(hi)` (never `f64::clamp`, which panics
-//!   for `lo > hi` or NaN bounds); `sign(v)` is
-//!   `if v > 0.0 { 1.0 } else if v < 0.0 { -1.0 } else { v }` (0 at 0, NaN
-//!   stays NaN); `ite` is an `if`/`else` expression.
+//!   for `lo > hi` or NaN bounds); `sign(v)` is branchless,
+//!   `if v.is_nan() { v } else { ((v > 0.0) as i32 - (v < 0.0) as i32) as f64 }`
+//!   (0 at ±0 — `+0.0` also for `-0.0`, where the interpreter keeps `-0.0`,
+//!   an equal value; NaN stays NaN so a NaN state is never masked, the test
+//!   compiles to a select, not a jump); `ite` is an `if`/`else` expression.
+//! * Before lowering to tokens, [`emit_block`] runs [`optimize`] (common
+//!   factors out of sums, monomials cancelled into sums, negation into sums,
+//!   latency-ordered pairwise sums and products); [`program_with`] shares
+//!   partial sums (a sum containing all terms of another needed sum reads it)
+//!   and lets symbols stand for expressions (fused closed-loop programs).
 //!
-//! The emitted code computes exactly what [`crate::Ctx::eval`] computes, up to
-//! the rounding of `x / y^n` versus `x * y^-n`.
+//! The emitted code computes what [`crate::Ctx::eval`] computes, up to
+//! rounding: `x / y^n` versus `x * y^-n`, and the rewrites above reassociate
+//! sums and products (each is exact in real arithmetic).
 
 use crate::arena::Ctx;
 use crate::node::{Cmp, Func, Id, Node};
@@ -220,11 +228,7 @@ fn add_terms(cx: &Ctx, n: Id) -> &[(Id, Num)] {
 /// subset of `A`'s, and whose constant is zero or `A`'s; `A` is then computed
 /// as `B + (the remaining terms)`, so `B` is evaluated once. Ties go to the
 /// earlier-created node (deterministic).
-fn shared_partial_sums(
-    cx: &Ctx,
-    outputs: &[Id],
-    kids: &dyn Fn(Id) -> Vec<Id>,
-) -> HashMap<Id, Id> {
+fn shared_partial_sums(cx: &Ctx, outputs: &[Id], kids: &dyn Fn(Id) -> Vec<Id>) -> HashMap<Id, Id> {
     let mut seen: HashMap<Id, ()> = HashMap::new();
     let mut sums: Vec<Id> = Vec::new();
     let mut stack: Vec<Id> = outputs.to_vec();
@@ -706,7 +710,10 @@ fn map_children(e: &IrExpr, f: &mut dyn FnMut(&IrExpr) -> IrExpr) -> IrExpr {
     match e {
         IrExpr::Neg(a) => IrExpr::Neg(Box::new(f(a))),
         IrExpr::Sum(parts) => IrExpr::Sum(parts.iter().map(|(n, p)| (*n, f(p))).collect()),
-        IrExpr::Prod(n, d) => IrExpr::Prod(n.iter().map(&mut *f).collect(), d.iter().map(&mut *f).collect()),
+        IrExpr::Prod(n, d) => IrExpr::Prod(
+            n.iter().map(&mut *f).collect(),
+            d.iter().map(&mut *f).collect(),
+        ),
         IrExpr::Powi(b, k) => IrExpr::Powi(Box::new(f(b)), *k),
         IrExpr::Sqrt(b) => IrExpr::Sqrt(Box::new(f(b))),
         IrExpr::Powf(b, x) => IrExpr::Powf(Box::new(f(b)), Box::new(f(x))),
@@ -744,7 +751,10 @@ fn balance_all(e: IrExpr, depth: &[u32]) -> IrExpr {
 
 /// A term of a sum as a product: `(literals and non-power factors, powers)`.
 /// Returns the factor list `(base, exponent)` (literals are not factors).
-fn monomial(e: &IrExpr) -> Option<(Vec<IrExpr>, Vec<(IrExpr, i32)>)> {
+/// A product term: literal factors and `(base, exponent)` factors.
+type Monomial = (Vec<IrExpr>, Vec<(IrExpr, i32)>);
+
+fn monomial(e: &IrExpr) -> Option<Monomial> {
     fn push(f: &IrExpr, lits: &mut Vec<IrExpr>, fs: &mut Vec<(IrExpr, i32)>) {
         match f {
             IrExpr::Lit(_) => lits.push(f.clone()),
@@ -790,8 +800,7 @@ fn factor_sum(parts: Vec<(bool, IrExpr)>) -> IrExpr {
     if parts.len() < 2 {
         return IrExpr::Sum(parts);
     }
-    let monos: Vec<Option<(Vec<IrExpr>, Vec<(IrExpr, i32)>)>> =
-        parts.iter().map(|(_, p)| monomial(p)).collect();
+    let monos: Vec<Option<Monomial>> = parts.iter().map(|(_, p)| monomial(p)).collect();
     // the base in the most terms (first seen wins ties), with its least exponent
     let mut best: Option<(IrExpr, usize, i32)> = None;
     let mut seen: Vec<&IrExpr> = Vec::new();

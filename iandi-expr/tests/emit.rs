@@ -31,7 +31,8 @@ fn shared_subexpressions_become_bindings() {
             "let __t1 : f64 = __t0 . sin () ;"
         ]
     );
-    assert_eq!(code.outputs[0].to_string(), "(__t1 * z) + __t1 . powi (2)");
+    // sin(x+y)·z + sin(x+y)² with the common factor taken out
+    assert_eq!(code.outputs[0].to_string(), "__t1 * (z + __t1)");
     assert_eq!(code.outputs[1].to_string(), "__t0 . cos ()");
     let p = emit::program(&cx, &[a, b]);
     assert_eq!(p.assigns.len(), 2);
@@ -46,7 +47,7 @@ fn literals_are_explicit_f64() {
     let (t, _) = emit_text(&["3*x + 1/3 - 0.25*y + 2"]);
     assert_eq!(
         t,
-        "{ [(3.0_f64 * x) - (0.25_f64 * y) + (7.0_f64 / 3.0_f64)] }"
+        "{ [((7.0_f64 / 3.0_f64) + (3.0_f64 * x)) - (0.25_f64 * y)] }"
     );
     let (t, _) = emit_text(&["-x", "-2", "1e-9"]);
     assert_eq!(t, "{ [- x , - 2.0_f64 , 1e-9_f64] }");
@@ -69,7 +70,7 @@ fn sign_sat_min_max_ite_never_panic_forms() {
     assert!(t.contains("u . max (lo) . min (hi)"), "{t}");
     assert!(
         t.contains(
-            "if __t0 > 0.0_f64 { 1.0_f64 } else if __t0 < 0.0_f64 { - 1.0_f64 } else { __t0 }"
+            "if __t0 . is_nan () { __t0 } else { ((__t0 > 0.0_f64) as i32 - (__t0 < 0.0_f64) as i32) as f64 }"
         ),
         "{t}"
     );
@@ -119,4 +120,66 @@ fn scalar_block_and_emit_expr() {
         t,
         "{ let __t0 : f64 = x + 1.0_f64 ; __t0 . sin () + __t0 . powi (2) }"
     );
+}
+
+#[test]
+fn common_factors_are_taken_out_of_sums() {
+    // the wing-rock |psi|^2 gamma: gamma + gamma x^2 + gamma x^2 y^2 + gamma y^2 + gamma y^4
+    let (t, _) = emit_text(&["g + g*x^2 + g*x^2*y^2 + g*y^2 + g*y^4 + k"]);
+    assert_eq!(t.matches("g").count(), 1, "{t}");
+    assert!(
+        !t.contains("powi (4)") || t.matches('*').count() <= 3,
+        "{t}"
+    );
+}
+
+#[test]
+fn a_monomial_cancels_into_the_sum_it_multiplies() {
+    // u solved as -rest/(1/tau): -(a + b - x/tau)*tau -> x - tau*(a + b)
+    let (t, _) = emit_text(&["-(a + b - x/tau)*tau"]);
+    assert!(!t.contains('/'), "{t}");
+    assert_eq!(t, "{ [x - (tau * (a + b))] }");
+}
+
+#[test]
+fn sums_reuse_a_shared_partial_sum() {
+    let mut cx = Ctx::new();
+    let s = cx.parse("a*x + b*y + c").unwrap();
+    let z = cx.parse("a*x + b*y + c + k*x + m*y").unwrap();
+    let w = cx.parse("q*(a*x + b*y + c)").unwrap();
+    let code = emit::emit_block(&cx, &[z, w, s], &sym);
+    let binds: Vec<String> = code.bindings.iter().map(|t| t.to_string()).collect();
+    assert_eq!(binds.len(), 1, "{binds:?}");
+    for t in ["(a * x)", "(b * y)", "c"] {
+        assert!(binds[0].contains(t), "{binds:?}");
+    }
+    assert!(
+        code.outputs[0].to_string().contains("__t0"),
+        "{}",
+        code.outputs[0]
+    );
+    assert_eq!(code.outputs[2].to_string(), "__t0");
+}
+
+#[test]
+fn defined_symbols_are_computed_once_before_use() {
+    let mut cx = Ctx::new();
+    let u = cx.parse("x + sin(y)").unwrap();
+    let p = cx.parse("(u - x)/t").unwrap();
+    let q = cx.parse("u*u + y").unwrap();
+    let code = emit::emit_block_with(&cx, &[("u", u)], &[p, q], &sym);
+    let text = code.block().to_string();
+    assert!(!text.contains(" u "), "{text}");
+    assert_eq!(text.matches("sin").count(), 1, "{text}");
+    let binds: Vec<String> = code.bindings.iter().map(|t| t.to_string()).collect();
+    assert_eq!(
+        binds.last().map(String::as_str),
+        Some("let __t0 : f64 = x + y . sin () ;")
+    );
+}
+
+#[test]
+fn sums_are_combined_pairwise_not_in_one_chain() {
+    let (t, _) = emit_text(&["a + b + c + d"]);
+    assert_eq!(t, "{ [(a + b) + (c + d)] }");
 }

@@ -394,3 +394,104 @@ fn emitted_rust_compiles_and_matches_the_interpreter() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Evaluates an emission IR program (bindings, then outputs) in f64, in the
+/// order the emitted Rust evaluates it.
+fn eval_program(p: &emit::Program, env: &dyn Fn(&str) -> Option<f64>) -> Vec<f64> {
+    fn ev(e: &emit::IrExpr, t: &[f64], env: &dyn Fn(&str) -> Option<f64>) -> f64 {
+        use emit::IrExpr as I;
+        match e {
+            I::Lit(n) => n.to_f64(),
+            I::Sym(s) => env(s).unwrap_or(f64::NAN),
+            I::Tmp(k) => t[*k],
+            I::Neg(a) => -ev(a, t, env),
+            I::Sum(parts) => {
+                let mut acc: Option<f64> = None;
+                for (neg, x) in parts {
+                    let v = ev(x, t, env);
+                    acc = Some(match (acc, neg) {
+                        (None, false) => v,
+                        (None, true) => -v,
+                        (Some(a), false) => a + v,
+                        (Some(a), true) => a - v,
+                    });
+                }
+                acc.unwrap_or(0.0)
+            }
+            I::Prod(n, d) => {
+                let num = n
+                    .iter()
+                    .map(|x| ev(x, t, env))
+                    .reduce(|a, b| a * b)
+                    .unwrap_or(1.0);
+                match d.iter().map(|x| ev(x, t, env)).reduce(|a, b| a * b) {
+                    Some(den) => num / den,
+                    None => num,
+                }
+            }
+            I::Powi(b, k) => ev(b, t, env).powi(*k),
+            I::Sqrt(b) => ev(b, t, env).sqrt(),
+            I::Powf(b, x) => ev(b, t, env).powf(ev(x, t, env)),
+            I::Call(f, a) => {
+                let a: Vec<f64> = a.iter().map(|x| ev(x, t, env)).collect();
+                iandi_expr::eval::apply_f64(*f, &a)
+            }
+        }
+    }
+    let mut t = vec![0.0; p.assigns.len()];
+    for (k, v) in &p.assigns {
+        t[*k] = ev(v, &t, env);
+    }
+    p.outputs.iter().map(|o| ev(o, &t, env)).collect()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 300, .. ProptestConfig::default() })]
+
+    /// The emission rewrites (common factors, monomials cancelled into sums,
+    /// negation into sums, pairwise ordering, partial-sum sharing) keep the
+    /// interpreter's value, here on random expressions, their derivatives and
+    /// sums built to share terms, fused through a defined symbol.
+    #[test]
+    fn optimized_emission_evaluates_to_the_interpreters_value(
+        a in arb_expr(), b in arb_expr(), c in arb_expr(), p in point()
+    ) {
+        let mut cx = Ctx::new();
+        let (Some(a), Some(b), Some(c)) = (build(&mut cx, &a), build(&mut cx, &b), build(&mut cx, &c)) else {
+            return Ok(())
+        };
+        let (x, y, z) = (cx.sym("x"), cx.sym("y"), cx.sym("z"));
+        let da = cx.diff(a, x);
+        // sums sharing terms, a common factor, a monomial over a sum
+        let s1 = cx.add(&[a, b, x]);
+        let s2 = cx.add(&[a, b, x, c, y]);
+        let ya = cx.mul(&[y, a]);
+        let yb = cx.mul(&[y, b]);
+        let s3 = cx.add(&[ya, yb, c]);
+        let zinv = cx.powi(z, -1);
+        let xz = cx.mul(&[x, zinv]);
+        let inner = cx.sub(a, xz);
+        let m = cx.mul(&[z, inner]);
+        let u = cx.sym("u");
+        let uses_u = cx.add(&[u, s1]);
+        let outs = [a, da, s1, s2, s3, m, uses_u];
+        let want: Vec<f64> = {
+            let v = cx.eval(s2, &env(p)).unwrap();
+            let f = |n: &str| if n == "u" { Some(v) } else { env(p)(n) };
+            outs.iter().map(|&o| cx.eval(o, &f).unwrap()).collect()
+        };
+        let raw = emit::program_with(&cx, &[("u", s2)], &outs);
+        let opt = emit::optimize(&raw);
+        let got = eval_program(&opt, &env(p));
+        let plain = eval_program(&raw, &env(p));
+        for i in 0..outs.len() {
+            let scale = 1.0 + want[i].abs();
+            prop_assume!(want[i].is_finite() && want[i].abs() < 1e6);
+            prop_assert!(
+                (got[i] - want[i]).abs() <= 1e-9 * scale && (plain[i] - want[i]).abs() <= 1e-9 * scale,
+                "output {} ({}) at {:?}: interpreter {}, optimised {}, unoptimised {}",
+                i, cx.to_text(outs[i]), p, want[i], got[i], plain[i]
+            );
+        }
+    }
+}
