@@ -27,7 +27,8 @@
 //!   compiles to a select, not a jump); `ite` is an `if`/`else` expression.
 //! * Before lowering to tokens, [`emit_block`] runs [`optimize`] (common
 //!   factors out of sums, monomials cancelled into sums, negation into sums,
-//!   latency-ordered pairwise sums and products); [`program_with`] shares
+//!   latency-ordered pairwise sums and products, a quotient `a / d` found in
+//!   several products bound once); [`program_with`] shares
 //!   partial sums (a sum containing all terms of another needed sum reads it)
 //!   and lets symbols stand for expressions (fused closed-loop programs).
 //!
@@ -672,19 +673,126 @@ fn top(e: &IrExpr, sym: &dyn Fn(&str) -> TokenStream) -> TokenStream {
 /// Rewrite a program for speed without changing what it computes beyond
 /// rounding (each rule is exact in real arithmetic; see [`optimize_expr`]).
 pub fn optimize(p: &Program) -> Program {
-    let mut depth: Vec<u32> = Vec::with_capacity(p.assigns.len());
-    let mut assigns = Vec::with_capacity(p.assigns.len());
-    for (k, v) in &p.assigns {
-        let v = optimize_expr(v, &depth);
-        let need = k + 1;
-        if depth.len() < need {
-            depth.resize(need, 0);
+    let rewritten = Program {
+        assigns: p.assigns.iter().map(|(k, v)| (*k, rewrite(v))).collect(),
+        outputs: p.outputs.iter().map(rewrite).collect(),
+    };
+    let shared = share_quotients(rewritten);
+    let mut depth: Vec<u32> = Vec::with_capacity(shared.assigns.len());
+    let mut assigns = Vec::with_capacity(shared.assigns.len());
+    for (k, v) in shared.assigns {
+        let v = balance_all(v, &depth);
+        if depth.len() < k + 1 {
+            depth.resize(k + 1, 0);
         }
-        depth[*k] = latency(&v, &depth);
-        assigns.push((*k, v));
+        depth[k] = latency(&v, &depth);
+        assigns.push((k, v));
     }
-    let outputs = p.outputs.iter().map(|o| optimize_expr(o, &depth)).collect();
+    let outputs = shared
+        .outputs
+        .into_iter()
+        .map(|o| balance_all(o, &depth))
+        .collect();
     Program { assigns, outputs }
+}
+
+/// Rule 5, *shared quotients*: a quotient `a / d` (a symbol or binding over
+/// one) that occurs in two or more products becomes a binding, so
+/// `(t·λ1)/C` and `(t·λ2)/C` divide once. Bindings are renumbered in order.
+fn share_quotients(p: Program) -> Program {
+    fn atom(e: &IrExpr) -> bool {
+        matches!(e, IrExpr::Sym(_) | IrExpr::Tmp(_))
+    }
+    fn collect(e: &IrExpr, keys: &mut Vec<((IrExpr, IrExpr), usize)>) {
+        if let IrExpr::Prod(n, d) = e {
+            if d.len() == 1 && atom(&d[0]) {
+                for a in n.iter().filter(|a| atom(a)) {
+                    let key = (a.clone(), d[0].clone());
+                    match keys.iter_mut().find(|(k, _)| *k == key) {
+                        Some((_, c)) => *c += 1,
+                        None => keys.push((key, 1)),
+                    }
+                }
+            }
+        }
+        let _ = map_children(e, &mut |c| {
+            collect(c, keys);
+            IrExpr::Lit(Num::ZERO)
+        });
+    }
+    fn replace(e: &IrExpr, a: &IrExpr, d: &IrExpr, q: &IrExpr) -> IrExpr {
+        let e = map_children(e, &mut |c| replace(c, a, d, q));
+        match e {
+            IrExpr::Prod(mut n, dd) if dd.len() == 1 && dd[0] == *d && n.contains(a) => {
+                let i = n.iter().position(|x| x == a).unwrap_or(0);
+                n[i] = q.clone();
+                if n.len() == 1 {
+                    n.pop().unwrap_or(IrExpr::Lit(Num::ONE))
+                } else {
+                    IrExpr::Prod(n, vec![])
+                }
+            }
+            other => other,
+        }
+    }
+    let mut keys = Vec::new();
+    for (_, v) in &p.assigns {
+        collect(v, &mut keys);
+    }
+    for o in &p.outputs {
+        collect(o, &mut keys);
+    }
+    let mut assigns: Vec<(usize, IrExpr)> = p.assigns;
+    let mut outputs = p.outputs;
+    let mut next = assigns.iter().map(|(k, _)| k + 1).max().unwrap_or(0);
+    for ((a, d), c) in keys {
+        if c < 2 {
+            continue;
+        }
+        // still there twice after the earlier replacements?
+        let mut now = Vec::new();
+        for v in assigns.iter().map(|(_, v)| v).chain(&outputs) {
+            collect(v, &mut now);
+        }
+        let key = (a.clone(), d.clone());
+        if now.iter().find(|(k, _)| *k == key).map_or(0, |(_, c)| *c) < 2 {
+            continue;
+        }
+        let q = IrExpr::Tmp(next);
+        // after the bindings it reads, before anything that can use it
+        let pos = assigns
+            .iter()
+            .rposition(|(k, _)| IrExpr::Tmp(*k) == a || IrExpr::Tmp(*k) == d)
+            .map_or(0, |i| i + 1);
+        for (_, v) in assigns.iter_mut().skip(pos) {
+            *v = replace(v, &a, &d, &q);
+        }
+        for o in outputs.iter_mut() {
+            *o = replace(o, &a, &d, &q);
+        }
+        assigns.insert(pos, (next, IrExpr::Prod(vec![a], vec![d])));
+        next += 1;
+    }
+    // renumber in order of definition
+    let map: HashMap<usize, usize> = assigns
+        .iter()
+        .enumerate()
+        .map(|(i, (k, _))| (*k, i))
+        .collect();
+    fn renum(e: &IrExpr, map: &HashMap<usize, usize>) -> IrExpr {
+        match e {
+            IrExpr::Tmp(k) => IrExpr::Tmp(map.get(k).copied().unwrap_or(*k)),
+            other => map_children(other, &mut |c| renum(c, map)),
+        }
+    }
+    Program {
+        assigns: assigns
+            .iter()
+            .enumerate()
+            .map(|(i, (_, v))| (i, renum(v, &map)))
+            .collect(),
+        outputs: outputs.iter().map(|o| renum(o, &map)).collect(),
+    }
 }
 
 /// Rewrites, bottom up:

@@ -183,3 +183,12 @@ fn sums_are_combined_pairwise_not_in_one_chain() {
     let (t, _) = emit_text(&["a + b + c + d"]);
     assert_eq!(t, "{ [(a + b) + (c + d)] }");
 }
+
+#[test]
+fn a_quotient_used_twice_divides_once() {
+    // the boost update law: (t*l1)/C and (t*l2)/C + e/L
+    let (t, n) = emit_text(&["t*l1/C", "t*l2/C + e/L"]);
+    assert_eq!(n, 1, "{t}");
+    assert_eq!(t.matches("/ C").count(), 1, "{t}");
+    assert!(t.contains("let __t0 : f64 = t / C ;"), "{t}");
+}
