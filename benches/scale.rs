@@ -114,7 +114,7 @@ fn stats(v: &[f64]) -> (f64, f64, f64) {
 
 fn main() {
     let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-    let mut cases = vec![
+    let mut cases = [
         case(5, Scale5::default().closed_loop(theta())),
         case(20, Scale20::default().closed_loop(theta())),
         case(40, Scale40::default().closed_loop(theta())),

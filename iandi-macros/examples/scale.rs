@@ -233,9 +233,9 @@ fn main() {
             "{:>4} {:>10.2} {:>10.2} {:>10.2} {:>5} {:>8} {:>8} {:>12}",
             r.n, r.best_ms, r.median_ms, r.max_ms, r.runs, r.lines, r.dag, r.tree
         );
-        let _ = write!(
+        let _ = writeln!(
             json,
-            "  {{\"n\": {}, \"best_ms\": {:.3}, \"median_ms\": {:.3}, \"max_ms\": {:.3}, \"runs\": {}, \"lines\": {}, \"dag\": {}, \"tree\": {}, \"profile\": \"{profile}\"}}{}\n",
+            "  {{\"n\": {}, \"best_ms\": {:.3}, \"median_ms\": {:.3}, \"max_ms\": {:.3}, \"runs\": {}, \"lines\": {}, \"dag\": {}, \"tree\": {}, \"profile\": \"{profile}\"}}{}",
             r.n,
             r.best_ms,
             r.median_ms,
