@@ -113,6 +113,13 @@ pub fn emit(d: &Design, _c: &Checked, x: &Derived) -> TokenStream {
         usize_lit(k_out),
     );
 
+    // A design without references reads none: no indirect call per rhs evaluation.
+    let read_reference = if r == 0 {
+        quote! { let r = [0.0_f64; 0]; }
+    } else {
+        quote! { let r = (self.reference)(t); }
+    };
+
     // ---------------------------------------------------------------- environments
     let mut base: Env = BTreeMap::new();
     for k in d.knowns.iter().chain(&d.gains) {
@@ -691,7 +698,7 @@ pub fn emit(d: &Design, _c: &Checked, x: &Derived) -> TokenStream {
             type State = [f64; #lnc];
             #[inline]
             fn rhs(&self, t: f64, x: &[f64; #lnc], dx: &mut [f64; #lnc]) {
-                let r = (self.reference)(t);
+                #read_reference
                 *dx = self.design.closed_loop_rhs(t, x, &self.theta, &self.uncertain, &r);
             }
         }
