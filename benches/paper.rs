@@ -9,6 +9,9 @@
 //!
 //! Run: `cargo bench --bench paper` (or `-- wing_rock` for one group).
 
+mod common;
+
+use common::{points, rhs_sum};
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
@@ -28,22 +31,6 @@ mod boost_hand;
 
 use boost_hand::BoostHand;
 use wing_rock_hand::{WingRockHand, THETA_TRUE};
-
-/// Deterministic pseudo-random test points (SplitMix64), so both sides see the same inputs.
-fn points<const N: usize>(n: usize, scale: &[f64; N], seed: u64) -> Vec<[f64; N]> {
-    let mut s = seed;
-    let mut next = move || {
-        s = s.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = s;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        (z >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-    };
-    (0..n)
-        .map(|_| core::array::from_fn(|i| scale[i] * next()))
-        .collect()
-}
 
 fn rel_err(a: &[f64], b: &[f64]) -> f64 {
     let num: f64 = a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum();
@@ -125,16 +112,6 @@ fn wing_rock(c: &mut Criterion) {
         bch.iter(|| solve(black_box(&hand_loop), 0.0, x0, 10.0, &method, |_, _| {}).map(|s| s.x[0]))
     });
     g.finish();
-}
-
-fn rhs_sum<S: OdeSystem<State = [f64; N]>, const N: usize>(sys: &S, pts: &[[f64; N]]) -> f64 {
-    let mut acc = 0.0;
-    let mut dx = [0.0; N];
-    for p in pts {
-        sys.rhs(0.0, black_box(p), &mut dx);
-        acc += dx.iter().sum::<f64>();
-    }
-    acc
 }
 
 // ------------------------------------------------------------------- boost
