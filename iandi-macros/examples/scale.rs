@@ -32,7 +32,7 @@ mod validate;
 use std::fmt::Write as _;
 
 /// Lengths compiled into `bench/scale/designs.rs`.
-/// (80 is out of reach: the DSL caps vector lengths at 64.)
+/// (The DSL caps vector lengths at 128; `-- 80` measures the largest size.)
 const COMPILED: [usize; 3] = [5, 20, 40];
 
 /// The first `n` regressor entries (deterministic).

@@ -326,10 +326,10 @@ fn parse_decl(input: ParseStream) -> syn::Result<Decl> {
             .parse()
             .map_err(|e| syn::Error::new(e.span(), "expected a vector length: `x[2]`"))?;
         let n = lit.base10_parse::<usize>()?;
-        if n == 0 || n > 64 {
+        if n == 0 || n > 128 {
             return Err(syn::Error::new(
                 lit.span(),
-                "vector length must be between 1 and 64",
+                "vector length must be between 1 and 128",
             ));
         }
         sp = sp.to(sp_of(br.span.close()));
