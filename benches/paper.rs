@@ -153,6 +153,19 @@ fn boost(c: &mut Criterion) {
     g.throughput(Throughput::Elements(pts.len() as u64));
     g.bench_function("generated", |bch| bch.iter(|| rhs_sum(&gen_loop, &pts)));
     g.bench_function("hand-written", |bch| bch.iter(|| rhs_sum(&hand_loop, &pts)));
+    // The generated method itself, reference passed as a constant (no `fn` pointer call),
+    // to separate the laws' cost from the loop's reference lookup.
+    let design = Boost::default();
+    g.bench_function("generated-method", |bch| {
+        bch.iter(|| {
+            let mut acc = 0.0;
+            for p in &pts {
+                let dx = design.closed_loop_rhs(0.0, black_box(p), &[e, 0.0], &[], &[15.0]);
+                acc += dx.iter().sum::<f64>();
+            }
+            acc
+        })
+    });
     g.finish();
 
     let x0 = [0.0, 0.0, 0.0, 0.0];
