@@ -370,34 +370,8 @@ pub fn emit(d: &Design, _c: &Checked, x: &Derived) -> TokenStream {
             .chain(nm.est.iter().map(|e| e.hat.clone()))
             .collect(),
     );
-    let manifold_names = names_of(
-        x.manifolds
-            .iter()
-            .flat_map(|(nme, v)| {
-                (0..v.len()).map(move |i| {
-                    if v.len() == 1 {
-                        nme.clone()
-                    } else {
-                        format!("{nme}_{i}")
-                    }
-                })
-            })
-            .collect(),
-    );
-    let output_names = names_of(
-        x.outputs
-            .iter()
-            .flat_map(|(nme, v)| {
-                (0..v.len()).map(move |i| {
-                    if v.len() == 1 {
-                        nme.clone()
-                    } else {
-                        format!("{nme}_{i}")
-                    }
-                })
-            })
-            .collect(),
-    );
+    let manifold_names = names_of(entry_names(&x.manifolds));
+    let output_names = names_of(entry_names(&x.outputs));
 
     // Derivation data.
     let mut law_toks = Vec::new();
@@ -703,4 +677,20 @@ pub fn emit(d: &Design, _c: &Checked, x: &Derived) -> TokenStream {
             }
         }
     }
+}
+
+/// Names of the entries of named (possibly vector) laws: `zeta` for a scalar,
+/// `s_0, s_1, ..` for a vector `s`.
+fn entry_names<T>(laws: &[(String, Vec<T>)]) -> Vec<String> {
+    laws.iter()
+        .flat_map(|(name, v)| {
+            (0..v.len()).map(move |i| {
+                if v.len() == 1 {
+                    name.clone()
+                } else {
+                    format!("{name}_{i}")
+                }
+            })
+        })
+        .collect()
 }
