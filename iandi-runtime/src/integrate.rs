@@ -42,7 +42,11 @@
 
 use crate::error::{first_non_finite, SimError, Stats};
 use crate::system::{OdeSystem, State};
-use crate::tableau::{combine, dopri5_dense_weights, rk_stages, DOPRI5, RK4};
+use crate::tableau::{combine, rk_stages, RK4};
+
+pub use crate::rk54::{
+    Dopri5, Dopri5Stepper, DormandPrince, Pair54, Rk54, Rk54Stepper, Tsit5, Tsit5Stepper, Tsitouras,
+};
 
 /// Default step budget of every method.
 pub const DEFAULT_MAX_STEPS: u64 = 1_000_000;
@@ -200,7 +204,7 @@ pub(crate) fn check_state<S: State>(t: f64, x: &S) -> Result<(), SimError> {
 }
 
 #[inline]
-fn check_rhs<S: State>(t: f64, x: &S, dx: &S) -> Result<(), SimError> {
+pub(crate) fn check_rhs<S: State>(t: f64, x: &S, dx: &S) -> Result<(), SimError> {
     match first_non_finite(dx.as_slice()) {
         None => Ok(()),
         Some(index) => Err(SimError::NonFiniteRhs {
@@ -212,14 +216,18 @@ fn check_rhs<S: State>(t: f64, x: &S, dx: &S) -> Result<(), SimError> {
 }
 
 #[inline]
-fn check_plant<Sys: OdeSystem>(sys: &Sys, t: f64, x: &Sys::State) -> Result<(), SimError> {
+pub(crate) fn check_plant<Sys: OdeSystem>(
+    sys: &Sys,
+    t: f64,
+    x: &Sys::State,
+) -> Result<(), SimError> {
     sys.check(t, x)
         .map_err(|message| SimError::Plant { t, message })
 }
 
 /// Remaining intervals this short are not integrated: the time jumps to the stop.
 #[inline]
-fn negligible(remaining: f64, t: f64) -> bool {
+pub(crate) fn negligible(remaining: f64, t: f64) -> bool {
     remaining <= 4.0 * f64::EPSILON * t.abs()
 }
 
@@ -386,389 +394,6 @@ impl<S: State> Stepper<S> for Rk4Stepper<S> {
         for (i, o) in out.as_mut_slice().iter_mut().enumerate() {
             *o = h00 * x0[i] + h10 * f0[i] + h01 * x1[i] + h11 * f1[i];
         }
-    }
-
-    #[inline]
-    fn stats(&self) -> Stats {
-        self.stats
-    }
-}
-
-// ---------------------------------------------------------------------------
-// Dopri5
-// ---------------------------------------------------------------------------
-
-/// Adaptive Dormand–Prince 5(4): FSAL, Hairer's PI step-size control,
-/// automatic initial step, fourth-order dense output.
-///
-/// Error norm: RMS of `err_i / (atol + rtol·max(|x_i|, |x_new,i|))`; a step is
-/// accepted when it is `≤ 1`. About 6 right-hand-side evaluations per step.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Dopri5 {
-    /// Relative tolerance (`> 0`).
-    pub rtol: f64,
-    /// Absolute tolerance (`≥ 0`).
-    pub atol: f64,
-    /// Initial step; `None`: chosen automatically (Hairer's `HINIT`).
-    pub h0: Option<f64>,
-    /// Largest step (`f64::INFINITY`: unbounded).
-    pub hmax: f64,
-    /// Step budget (attempted steps).
-    pub max_steps: u64,
-    /// Safety factor of the step-size controller.
-    pub safety: f64,
-    /// PI stabilisation exponent β (Hairer: 0.04; 0 gives the plain I controller).
-    pub beta: f64,
-    /// Smallest factor by which a step may shrink.
-    pub fac_min: f64,
-    /// Largest factor by which a step may grow.
-    pub fac_max: f64,
-}
-
-impl Dopri5 {
-    /// Dopri5 with the given tolerances and Hairer's defaults otherwise.
-    pub fn new(rtol: f64, atol: f64) -> Self {
-        Self {
-            rtol,
-            atol,
-            h0: None,
-            hmax: f64::INFINITY,
-            max_steps: DEFAULT_MAX_STEPS,
-            safety: 0.9,
-            beta: 0.04,
-            fac_min: 0.2,
-            fac_max: 10.0,
-        }
-    }
-    /// With a given initial step.
-    pub fn with_h0(mut self, h0: f64) -> Self {
-        self.h0 = Some(h0);
-        self
-    }
-    /// With a largest step.
-    pub fn with_hmax(mut self, hmax: f64) -> Self {
-        self.hmax = hmax;
-        self
-    }
-    /// With a different step budget.
-    pub fn with_max_steps(mut self, max_steps: u64) -> Self {
-        self.max_steps = max_steps;
-        self
-    }
-
-    fn validate(&self) -> Result<(), SimError> {
-        let (rtol, atol) = (self.rtol, self.atol);
-        if !(rtol.is_finite() && rtol > 0.0 && atol.is_finite() && atol >= 0.0) {
-            return Err(SimError::InvalidTolerance { rtol, atol });
-        }
-        if let Some(h) = self.h0 {
-            if !(h.is_finite() && h > 0.0) {
-                return Err(SimError::InvalidStep { h });
-            }
-        }
-        if self.hmax.is_nan() || self.hmax <= 0.0 {
-            return Err(SimError::InvalidStep { h: self.hmax });
-        }
-        let ok = |v: f64, lo: f64, hi: f64| v.is_finite() && v > lo && v < hi;
-        if !(ok(self.safety, 0.0, 1.0 + 1e-12)
-            && ok(self.beta, -1e-12, 0.2)
-            && ok(self.fac_min, 0.0, 1.0)
-            && self.fac_max.is_finite()
-            && self.fac_max > 1.0)
-        {
-            return Err(SimError::InvalidInput {
-                message: format!(
-                    "Dopri5 controller constants out of range: safety {}, beta {}, fac_min {}, fac_max {}",
-                    self.safety, self.beta, self.fac_min, self.fac_max
-                ),
-            });
-        }
-        Ok(())
-    }
-}
-
-/// The stepper of [`Dopri5`].
-#[derive(Debug, Clone)]
-pub struct Dopri5Stepper<S: State> {
-    cfg: Dopri5,
-    t: f64,
-    x: S,
-    t_old: f64,
-    x_old: S,
-    h_used: f64,
-    /// Proposed next step (0: not yet chosen).
-    h: f64,
-    k: [S; 7],
-    /// `k[6]` holds `f(t, x)` and must move to `k[0]` before the next step.
-    fsal_pending: bool,
-    facold: f64,
-    last_rejected: bool,
-    /// The last trial was rejected for non-finite values (time of the trial end).
-    non_finite: Option<(f64, S, bool)>,
-    stats: Stats,
-}
-
-impl Method for Dopri5 {
-    type Stepper<S: State> = Dopri5Stepper<S>;
-    fn stepper<S: State>(&self) -> Dopri5Stepper<S> {
-        Dopri5Stepper {
-            cfg: *self,
-            t: 0.0,
-            x: S::zeros(),
-            t_old: 0.0,
-            x_old: S::zeros(),
-            h_used: 0.0,
-            h: 0.0,
-            k: [S::zeros(); 7],
-            fsal_pending: false,
-            facold: 1e-4,
-            last_rejected: false,
-            non_finite: None,
-            stats: Stats::default(),
-        }
-    }
-}
-
-impl<S: State> Dopri5Stepper<S> {
-    /// Hairer's `HINIT`: initial step from f(t, x) and one Euler step.
-    fn initial_step<Sys: OdeSystem<State = S>>(&mut self, sys: &Sys, t: f64, t_end: f64) -> f64 {
-        let (rtol, atol) = (self.cfg.rtol, self.cfg.atol);
-        let x = self.x.as_slice();
-        let f0 = self.k[0].as_slice();
-        let (mut dnf, mut dny) = (0.0, 0.0);
-        for i in 0..x.len() {
-            let sk = atol + rtol * x[i].abs();
-            let sk = if sk > 0.0 { sk } else { f64::MIN_POSITIVE };
-            dnf += (f0[i] / sk).powi(2);
-            dny += (x[i] / sk).powi(2);
-        }
-        let mut h = if dnf <= 1e-10 || dny <= 1e-10 {
-            1e-6
-        } else {
-            (dny / dnf).sqrt() * 0.01
-        };
-        let span = t_end - t;
-        if span > 0.0 {
-            h = h.min(span);
-        }
-        h = h.min(self.cfg.hmax);
-        let mut x1 = self.x;
-        for (a, b) in x1.as_mut_slice().iter_mut().zip(f0) {
-            *a += h * b;
-        }
-        let mut f1 = S::zeros();
-        sys.rhs(t + h, &x1, &mut f1);
-        self.stats.rhs_evals += 1;
-        let mut der2 = 0.0;
-        for (i, (a, b)) in f1.as_slice().iter().zip(f0).enumerate() {
-            let sk = atol + rtol * x[i].abs();
-            let sk = if sk > 0.0 { sk } else { f64::MIN_POSITIVE };
-            der2 += ((a - b) / sk).powi(2);
-        }
-        let der2 = der2.sqrt() / h;
-        let der12 = der2.abs().max(dnf.sqrt());
-        let h1 = if !der12.is_finite() {
-            h * 1e-3
-        } else if der12 <= 1e-15 {
-            (h * 1e-3).max(1e-6)
-        } else {
-            (0.01 / der12).powf(1.0 / 5.0)
-        };
-        let mut h = (100.0 * h).min(h1).min(self.cfg.hmax);
-        if span > 0.0 {
-            h = h.min(span);
-        }
-        if h.is_finite() && h > 0.0 {
-            h
-        } else {
-            1e-6
-        }
-    }
-}
-
-impl<S: State> Stepper<S> for Dopri5Stepper<S> {
-    fn start<Sys: OdeSystem<State = S>>(
-        &mut self,
-        sys: &Sys,
-        t: f64,
-        x: &S,
-        t_end: f64,
-    ) -> Result<(), SimError> {
-        self.cfg.validate()?;
-        check_state(t, x)?;
-        check_plant(sys, t, x)?;
-        sys.rhs(t, x, &mut self.k[0]);
-        self.stats.rhs_evals += 1;
-        check_rhs(t, x, &self.k[0])?;
-        self.fsal_pending = false;
-        self.t = t;
-        self.x = *x;
-        self.t_old = t;
-        self.x_old = *x;
-        self.h_used = 0.0;
-        self.last_rejected = false;
-        self.non_finite = None;
-        if self.h.is_nan() || self.h <= 0.0 {
-            self.h = match self.cfg.h0 {
-                Some(h0) => h0.min(self.cfg.hmax),
-                None => self.initial_step(sys, t, t_end),
-            };
-        }
-        Ok(())
-    }
-
-    fn step<Sys: OdeSystem<State = S>>(&mut self, sys: &Sys, t_stop: f64) -> Result<(), SimError> {
-        let remaining = t_stop - self.t;
-        if remaining.is_nan() || remaining <= 0.0 {
-            return Err(SimError::InvalidSpan {
-                t0: self.t,
-                t1: t_stop,
-            });
-        }
-        if self.fsal_pending {
-            self.k[0] = self.k[6];
-            self.fsal_pending = false;
-        }
-        if negligible(remaining, self.t) {
-            self.t_old = self.t;
-            self.x_old = self.x;
-            self.h_used = 0.0;
-            self.t = t_stop;
-            return Ok(());
-        }
-        let cfg = self.cfg;
-        let expo1 = 0.2 - cfg.beta * 0.75;
-        let facc1 = 1.0 / cfg.fac_min;
-        let facc2 = 1.0 / cfg.fac_max;
-        let n = S::DIM.max(1) as f64;
-        loop {
-            if self.stats.steps >= cfg.max_steps {
-                return Err(SimError::MaxSteps {
-                    t: self.t,
-                    steps: self.stats.steps,
-                });
-            }
-            let h_prop = self.h.min(cfg.hmax);
-            let (h, t_new, truncated) = if 1.01 * h_prop >= remaining {
-                (remaining, t_stop, true)
-            } else {
-                (h_prop, self.t + h_prop, false)
-            };
-            if !truncated && h <= 10.0 * f64::EPSILON * self.t.abs().max(f64::MIN_POSITIVE) {
-                return Err(match self.non_finite.take() {
-                    Some((tn, xs, in_state)) => {
-                        let idx = first_non_finite(xs.as_slice());
-                        match (in_state, idx) {
-                            (true, Some(index)) => SimError::NonFinite {
-                                t: tn,
-                                index,
-                                state: xs.as_slice().to_vec(),
-                            },
-                            _ => {
-                                let mut f = S::zeros();
-                                sys.rhs(tn, &xs, &mut f);
-                                let index = first_non_finite(f.as_slice()).unwrap_or(0);
-                                SimError::NonFiniteRhs {
-                                    t: tn,
-                                    index,
-                                    state: xs.as_slice().to_vec(),
-                                }
-                            }
-                        }
-                    }
-                    None => SimError::StepSizeUnderflow { t: self.t, h },
-                });
-            }
-            self.stats.steps += 1;
-            let x_new = rk_stages(sys, &DOPRI5, self.t, t_new, &self.x, h, &mut self.k);
-            self.stats.rhs_evals += 6;
-            // Error estimate and finiteness in one pass.
-            let mut err2 = 0.0;
-            let mut finite = true;
-            {
-                let x = self.x.as_slice();
-                let xn = x_new.as_slice();
-                for i in 0..x.len() {
-                    let mut e = 0.0;
-                    for (j, ej) in DOPRI5.e.iter().enumerate() {
-                        if *ej != 0.0 {
-                            e += ej * self.k[j].as_slice()[i];
-                        }
-                    }
-                    e *= h;
-                    let sc = cfg.atol + cfg.rtol * x[i].abs().max(xn[i].abs());
-                    let r = if sc > 0.0 {
-                        e / sc
-                    } else if e == 0.0 {
-                        0.0
-                    } else {
-                        f64::INFINITY
-                    };
-                    err2 += r * r;
-                    finite &= xn[i].is_finite() && self.k[6].as_slice()[i].is_finite();
-                }
-            }
-            if !finite {
-                self.stats.rejected += 1;
-                let in_state = first_non_finite(x_new.as_slice()).is_some();
-                self.non_finite = Some((t_new, x_new, in_state));
-                self.h = h * 0.1;
-                self.last_rejected = true;
-                continue;
-            }
-            let err = (err2 / n).sqrt();
-            let fac11 = err.powf(expo1);
-            if err <= 1.0 {
-                let fac = (fac11 / self.facold.powf(cfg.beta) / cfg.safety).clamp(facc2, facc1);
-                let mut hnew = h / fac;
-                self.facold = err.max(1e-4);
-                if self.last_rejected {
-                    hnew = hnew.min(h);
-                }
-                if truncated && hnew > h {
-                    hnew = hnew.max(h_prop);
-                }
-                self.h = hnew.min(cfg.hmax);
-                self.last_rejected = false;
-                self.non_finite = None;
-                self.stats.accepted += 1;
-                self.t_old = self.t;
-                self.x_old = self.x;
-                self.h_used = h;
-                self.t = t_new;
-                self.x = x_new;
-                self.fsal_pending = true;
-                return check_plant(sys, self.t, &self.x);
-            }
-            self.stats.rejected += 1;
-            self.h = h / facc1.min(fac11 / cfg.safety);
-            self.last_rejected = true;
-            self.non_finite = None;
-        }
-    }
-
-    #[inline]
-    fn t(&self) -> f64 {
-        self.t
-    }
-    #[inline]
-    fn x(&self) -> &S {
-        &self.x
-    }
-    #[inline]
-    fn t_prev(&self) -> f64 {
-        self.t_old
-    }
-
-    fn interpolate(&self, t: f64, out: &mut S) {
-        let h = self.h_used;
-        if h <= 0.0 {
-            *out = self.x;
-            return;
-        }
-        // Before the next step, k[0] is f(t_old, x_old) and k[6] is f(t, x).
-        let w = dopri5_dense_weights((t - self.t_old) / h);
-        combine(&self.x_old, h, &w, &self.k, out);
     }
 
     #[inline]

@@ -1,7 +1,8 @@
 //! What iandi's generated controllers run on (see issue #4).
 //!
 //! - [`system`]: the [`State`] / [`OdeSystem`] seam.
-//! - [`integrate`]: [`Rk4`], [`Dopri5`] (Butcher tableaus in [`tableau`]),
+//! - [`integrate`]: [`Rk4`], [`Dopri5`], [`Tsit5`] (the 5(4) pairs in [`rk54`],
+//!   Butcher tableaus in [`tableau`]),
 //!   drivers [`solve`] and [`solve_dense`].
 //! - [`hybrid`]: events that stop the integrator exactly ([`Hybrid`],
 //!   [`simulate`], [`Schedule`], [`Periodic`], [`Scheduled`], [`Zoh`]).
@@ -21,6 +22,7 @@ pub mod integrate;
 pub mod metrics;
 pub mod plot;
 pub mod record;
+pub mod rk54;
 pub mod sweep;
 pub mod system;
 pub mod tableau;
@@ -34,7 +36,8 @@ pub use hybrid::{
 };
 pub use iandi_macros::design;
 pub use integrate::{
-    solve, solve_dense, Dopri5, Dopri5Stepper, Method, Output, Rk4, Rk4Stepper, Solution, Stepper,
+    solve, solve_dense, Dopri5, Dopri5Stepper, DormandPrince, Method, Output, Pair54, Rk4,
+    Rk4Stepper, Rk54, Rk54Stepper, Solution, Stepper, Tsit5, Tsit5Stepper, Tsitouras,
     DEFAULT_MAX_STEPS,
 };
 pub use metrics::MetricError;

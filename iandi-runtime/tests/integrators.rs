@@ -1,6 +1,9 @@
 //! Integrators against problems with known solutions.
 
-use iandi_runtime::{solve, solve_dense, Dopri5, OdeSystem, Output, Rk4, SimError, Stats};
+use iandi_runtime::{
+    solve, solve_dense, Dopri5, DormandPrince, OdeSystem, Output, Pair54, Rk4, Rk54, SimError,
+    Stats, Tsitouras,
+};
 use nalgebra::Matrix3;
 
 /// ẋ = A x with a damped oscillator coupled to a decaying mode.
@@ -32,20 +35,68 @@ fn max_err(a: &[f64], b: &[f64]) -> f64 {
         .fold(0.0, f64::max)
 }
 
-#[test]
-fn dopri5_matches_matrix_exponential() {
+fn matches_matrix_exponential<P: Pair54>() {
     let (sys, x0) = linear();
     let exact = exact_linear(&sys, x0, 5.0);
     let mut prev = f64::INFINITY;
     for tol in [1e-4, 1e-6, 1e-8, 1e-10] {
-        let sol = solve(&sys, 0.0, x0, 5.0, &Dopri5::new(tol, tol), |_, _| {}).unwrap();
+        let sol = solve(&sys, 0.0, x0, 5.0, &Rk54::<P>::new(tol, tol), |_, _| {}).unwrap();
         let e = max_err(&sol.x, &exact);
         // the global error follows the tolerance (within a modest factor) ...
-        assert!(e < 50.0 * tol, "tol {tol}: error {e}");
+        assert!(e < 50.0 * tol, "{} tol {tol}: error {e}", P::NAME);
         // ... and decreases monotonically with it
-        assert!(e < prev, "tol {tol}: error {e} not below {prev}");
+        assert!(
+            e < prev,
+            "{} tol {tol}: error {e} not below {prev}",
+            P::NAME
+        );
         prev = e;
     }
+}
+
+#[test]
+fn dopri5_matches_matrix_exponential() {
+    matches_matrix_exponential::<DormandPrince>();
+}
+
+#[test]
+fn tsit5_matches_matrix_exponential() {
+    matches_matrix_exponential::<Tsitouras>();
+}
+
+/// Convergence order of the propagated solution: at a fixed step h (tolerances so loose
+/// that no step is rejected), the global error of a fifth-order method shrinks 2^5 = 32×
+/// per halving of h.
+fn fifth_order_at_fixed_step<P: Pair54>() {
+    let (sys, x0) = linear();
+    let exact = exact_linear(&sys, x0, 2.0);
+    let errs: Vec<f64> = [0.1, 0.05, 0.025]
+        .iter()
+        .map(|&h| {
+            let m = Rk54::<P>::new(1e3, 1e3).with_h0(h).with_hmax(h);
+            let sol = solve(&sys, 0.0, x0, 2.0, &m, |_, _| {}).unwrap();
+            assert_eq!(sol.stats.rejected, 0);
+            max_err(&sol.x, &exact)
+        })
+        .collect();
+    for w in errs.windows(2) {
+        let ratio = w[0] / w[1];
+        assert!(
+            (ratio / 32.0 - 1.0).abs() < 0.2,
+            "{}: error ratio {ratio} per halving (errors {errs:?})",
+            P::NAME
+        );
+    }
+}
+
+#[test]
+fn dopri5_has_order_five() {
+    fifth_order_at_fixed_step::<DormandPrince>();
+}
+
+#[test]
+fn tsit5_has_order_five() {
+    fifth_order_at_fixed_step::<Tsitouras>();
 }
 
 #[test]
@@ -89,17 +140,26 @@ impl OdeSystem for Arenstorf {
     }
 }
 
-#[test]
-fn arenstorf_orbit_is_periodic() {
+fn arenstorf_periodic<P: Pair54>() {
     let mut last = f64::INFINITY;
     for tol in [1e-7, 1e-9, 1e-11] {
-        let m = Dopri5::new(tol, tol);
+        let m = Rk54::<P>::new(tol, tol);
         let sol = solve(&Arenstorf, 0.0, ARENSTORF_X0, ARENSTORF_T, &m, |_, _| {}).unwrap();
         let e = max_err(&sol.x[..2], &ARENSTORF_X0[..2]);
-        assert!(e < last, "tol {tol}: return error {e}");
+        assert!(e < last, "{} tol {tol}: return error {e}", P::NAME);
         last = e;
     }
-    assert!(last < 1e-5, "return error at tol 1e-11: {last}");
+    assert!(
+        last < 1e-5,
+        "{}: return error at tol 1e-11: {last}",
+        P::NAME
+    );
+}
+
+#[test]
+fn arenstorf_orbit_is_periodic() {
+    arenstorf_periodic::<DormandPrince>();
+    arenstorf_periodic::<Tsitouras>();
 }
 
 /// Van der Pol oscillator ẍ − μ(1 − x²)ẋ + x = 0 (non-stiff μ).
@@ -114,6 +174,11 @@ impl OdeSystem for VdP {
 
 #[test]
 fn van_der_pol_against_independent_reference() {
+    van_der_pol::<DormandPrince>();
+    van_der_pol::<Tsitouras>();
+}
+
+fn van_der_pol<P: Pair54>() {
     for mu in [1.0, 5.0] {
         // Reference: RK4 with a tiny fixed step (a different method).
         let reference = solve(&VdP(mu), 0.0, [2.0, 0.0], 10.0, &Rk4::new(2e-5), |_, _| {})
@@ -126,12 +191,16 @@ fn van_der_pol_against_independent_reference() {
                 0.0,
                 [2.0, 0.0],
                 10.0,
-                &Dopri5::new(tol, tol),
+                &Rk54::<P>::new(tol, tol),
                 |_, _| {},
             )
             .unwrap();
             let e = max_err(&sol.x, &reference);
-            assert!(e < prev && e < 1e3 * tol, "mu {mu} tol {tol}: error {e}");
+            assert!(
+                e < prev && e < 1e3 * tol,
+                "{} mu {mu} tol {tol}: error {e}",
+                P::NAME
+            );
             prev = e;
         }
     }
@@ -139,35 +208,11 @@ fn van_der_pol_against_independent_reference() {
 
 #[test]
 fn dense_output_is_accurate_between_steps() {
-    let (sys, x0) = linear();
-    let m = Dopri5::new(1e-8, 1e-8);
-    let mut worst: f64 = 0.0;
-    let mut n = 0;
-    let sol = solve_dense(&sys, 0.0, x0, 5.0, &m, Output::Every(1e-3), |t, x| {
-        worst = worst.max(max_err(x, &exact_linear(&sys, x0, t)));
-        n += 1;
-    })
-    .unwrap();
-    assert_eq!(n, 5001);
-    // far fewer steps than output points, yet the interpolant is as good as the steps
-    assert!(sol.stats.accepted < 300, "{:?}", sol.stats);
-    assert!(worst < 1e-6, "dense error {worst}");
-
-    // Fourth-order interpolant: at a fixed step h, the midpoint error shrinks ~2^5
-    // per halving (local error of the interpolant is O(h^5)).
-    let mid_err = |h: f64| {
-        let m = Dopri5::new(1.0, 1.0).with_h0(h).with_hmax(h);
-        let mut e = 0.0;
-        solve_dense(&sys, 0.0, x0, h, &m, Output::Times(&[0.5 * h]), |t, x| {
-            e = max_err(x, &exact_linear(&sys, x0, t))
-        })
-        .unwrap();
-        e
-    };
-    let (e1, e2) = (mid_err(0.2), mid_err(0.1));
-    assert!(e1 / e2 > 20.0, "interpolant error ratio {}", e1 / e2);
+    dense_output_of_pair::<DormandPrince>();
+    dense_output_of_pair::<Tsitouras>();
 
     // RK4's Hermite interpolant: third order between steps.
+    let (sys, x0) = linear();
     let mut worst: f64 = 0.0;
     solve_dense(
         &sys,
@@ -182,6 +227,41 @@ fn dense_output_is_accurate_between_steps() {
     )
     .unwrap();
     assert!(worst < 1e-6, "rk4 dense error {worst}");
+}
+
+fn dense_output_of_pair<P: Pair54>() {
+    let (sys, x0) = linear();
+    let m = Rk54::<P>::new(1e-8, 1e-8);
+    let mut worst: f64 = 0.0;
+    let mut n = 0;
+    let sol = solve_dense(&sys, 0.0, x0, 5.0, &m, Output::Every(1e-3), |t, x| {
+        worst = worst.max(max_err(x, &exact_linear(&sys, x0, t)));
+        n += 1;
+    })
+    .unwrap();
+    assert_eq!(n, 5001);
+    // far fewer steps than output points, yet the interpolant is as good as the steps
+    assert!(sol.stats.accepted < 300, "{} {:?}", P::NAME, sol.stats);
+    assert!(worst < 1e-6, "{} dense error {worst}", P::NAME);
+
+    // Fourth-order interpolant: at a fixed step h, the midpoint error shrinks ~2^5
+    // per halving (local error of the interpolant is O(h^5)).
+    let mid_err = |h: f64| {
+        let m = Rk54::<P>::new(1.0, 1.0).with_h0(h).with_hmax(h);
+        let mut e = 0.0;
+        solve_dense(&sys, 0.0, x0, h, &m, Output::Times(&[0.5 * h]), |t, x| {
+            e = max_err(x, &exact_linear(&sys, x0, t))
+        })
+        .unwrap();
+        e
+    };
+    let (e1, e2) = (mid_err(0.2), mid_err(0.1));
+    assert!(
+        e1 / e2 > 20.0,
+        "{} interpolant error ratio {}",
+        P::NAME,
+        e1 / e2
+    );
 }
 
 #[test]
@@ -431,19 +511,31 @@ fn stats_line(name: &str, s: Stats) -> String {
 #[test]
 fn step_statistics_of_reference_problems() {
     let mut out = String::new();
+    out += &pair_statistics::<DormandPrince>();
+    out += &pair_statistics::<Tsitouras>();
+    let s = solve(&VdP(1.0), 0.0, [2.0, 0.0], 10.0, &Rk4::new(0.01), |_, _| {})
+        .unwrap()
+        .stats;
+    out += &stats_line("vdp mu 1 rk4 h 0.01", s);
+    insta::assert_snapshot!(out);
+}
+
+fn pair_statistics<P: Pair54>() -> String {
+    let name = P::NAME.to_lowercase();
+    let mut out = String::new();
     let (sys, x0) = linear();
     for tol in [1e-6, 1e-10] {
-        let s = solve(&sys, 0.0, x0, 5.0, &Dopri5::new(tol, tol), |_, _| {})
+        let s = solve(&sys, 0.0, x0, 5.0, &Rk54::<P>::new(tol, tol), |_, _| {})
             .unwrap()
             .stats;
-        out += &stats_line(&format!("linear3 dopri5 tol {tol:e}"), s);
+        out += &stats_line(&format!("linear3 {name} tol {tol:e}"), s);
     }
     for tol in [1e-7, 1e-10] {
-        let m = Dopri5::new(tol, tol);
+        let m = Rk54::<P>::new(tol, tol);
         let s = solve(&Arenstorf, 0.0, ARENSTORF_X0, ARENSTORF_T, &m, |_, _| {})
             .unwrap()
             .stats;
-        out += &stats_line(&format!("arenstorf dopri5 tol {tol:e}"), s);
+        out += &stats_line(&format!("arenstorf {name} tol {tol:e}"), s);
     }
     for mu in [1.0, 5.0] {
         let s = solve(
@@ -451,16 +543,12 @@ fn step_statistics_of_reference_problems() {
             0.0,
             [2.0, 0.0],
             10.0,
-            &Dopri5::new(1e-8, 1e-8),
+            &Rk54::<P>::new(1e-8, 1e-8),
             |_, _| {},
         )
         .unwrap()
         .stats;
-        out += &stats_line(&format!("vdp mu {mu} dopri5 tol 1e-8"), s);
+        out += &stats_line(&format!("vdp mu {mu} {name} tol 1e-8"), s);
     }
-    let s = solve(&VdP(1.0), 0.0, [2.0, 0.0], 10.0, &Rk4::new(0.01), |_, _| {})
-        .unwrap()
-        .stats;
-    out += &stats_line("vdp mu 1 rk4 h 0.01", s);
-    insta::assert_snapshot!(out);
+    out
 }

@@ -1,0 +1,474 @@
+//! Adaptive explicit Runge–Kutta pairs of orders 5(4) with seven FSAL stages:
+//! [`Dopri5`] (Dormand–Prince) and [`Tsit5`] (Tsitouras).
+//!
+//! Both share everything but their coefficients (a [`Pair54`]): Hairer's PI
+//! step-size control, the automatic initial step, the error norm, the
+//! non-finite handling and the free fourth-order dense output, so a method is
+//! one zero-sized type, not a second stepper.
+
+use core::marker::PhantomData;
+
+use crate::error::{first_non_finite, SimError, Stats};
+use crate::integrate::{check_plant, check_rhs, check_state, negligible, Method, Stepper};
+use crate::system::{OdeSystem, State};
+use crate::tableau::{
+    combine, dopri5_dense_weights, rk_stages, tsit5_dense_weights, ButcherTableau, DOPRI5, TSIT5,
+};
+use crate::DEFAULT_MAX_STEPS;
+
+/// `ln(1e-4)`: the floor of Hairer's `FACOLD`.
+const LN_FACOLD_MIN: f64 = -9.210_340_371_976_182;
+
+/// `Σ v_i` in four interleaved partial sums, `(s0 + s1) + (s2 + s3)`: a dependency
+/// chain of about `len/4 + 2` additions instead of `len` (and one vector add per chunk).
+#[inline(always)]
+fn sum4(v: &[f64]) -> f64 {
+    let mut acc = [0.0; 4];
+    let chunks = v.chunks_exact(4);
+    let rest = chunks.remainder();
+    for c in chunks {
+        for (a, x) in acc.iter_mut().zip(c) {
+            *a += x;
+        }
+    }
+    for (a, x) in acc.iter_mut().zip(rest) {
+        *a += x;
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3])
+}
+
+/// The coefficients of a seven-stage FSAL pair of orders 5(4) with a
+/// fourth-order continuous extension that needs no extra stages.
+pub trait Pair54: Copy + Clone + core::fmt::Debug + PartialEq + Default + 'static {
+    /// Name, for reports and error messages.
+    const NAME: &'static str;
+    /// The tableau: `b` propagates (order 5), `e = b − b̂` estimates the error,
+    /// the last row of `a` equals `b` and `c_7 = 1` (FSAL).
+    const TABLEAU: ButcherTableau<7>;
+    /// Weights `b_i(θ)` of the dense output, `x(t + θh) = x + h Σ b_i(θ) k_i`.
+    fn dense_weights(theta: f64) -> [f64; 7];
+}
+
+/// Dormand–Prince 5(4) coefficients with Shampine's dense output (Hairer's `DOPRI5`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct DormandPrince;
+
+impl Pair54 for DormandPrince {
+    const NAME: &'static str = "Dopri5";
+    const TABLEAU: ButcherTableau<7> = DOPRI5;
+    #[inline(always)]
+    fn dense_weights(theta: f64) -> [f64; 7] {
+        dopri5_dense_weights(theta)
+    }
+}
+
+/// Tsitouras 5(4) coefficients (Ch. Tsitouras, *Runge–Kutta pairs of order
+/// 5(4) satisfying only the first column simplifying assumption*, Comput. Math.
+/// Appl. 62, 2011) with their dense output.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Tsitouras;
+
+impl Pair54 for Tsitouras {
+    const NAME: &'static str = "Tsit5";
+    const TABLEAU: ButcherTableau<7> = TSIT5;
+    #[inline(always)]
+    fn dense_weights(theta: f64) -> [f64; 7] {
+        tsit5_dense_weights(theta)
+    }
+}
+
+/// An adaptive 5(4) FSAL pair `P`: Hairer's PI step-size control, automatic
+/// initial step, fourth-order dense output. Use it as [`Dopri5`] or [`Tsit5`].
+///
+/// Error norm: RMS of `err_i / (atol + rtol·max(|x_i|, |x_new,i|))`; a step is
+/// accepted when it is `≤ 1`. About 6 right-hand-side evaluations per step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rk54<P: Pair54> {
+    /// Relative tolerance (`> 0`).
+    pub rtol: f64,
+    /// Absolute tolerance (`≥ 0`).
+    pub atol: f64,
+    /// Initial step; `None`: chosen automatically (Hairer's `HINIT`).
+    pub h0: Option<f64>,
+    /// Largest step (`f64::INFINITY`: unbounded).
+    pub hmax: f64,
+    /// Step budget (attempted steps).
+    pub max_steps: u64,
+    /// Safety factor of the step-size controller.
+    pub safety: f64,
+    /// PI stabilisation exponent β (Hairer: 0.04; 0 gives the plain I controller).
+    pub beta: f64,
+    /// Smallest factor by which a step may shrink.
+    pub fac_min: f64,
+    /// Largest factor by which a step may grow.
+    pub fac_max: f64,
+    pair: PhantomData<P>,
+}
+
+/// Adaptive Dormand–Prince 5(4) (Hairer's `DOPRI5`): the default method.
+pub type Dopri5 = Rk54<DormandPrince>;
+/// Adaptive Tsitouras 5(4) (`Tsit5`): the same controller and cost per step
+/// as [`Dopri5`], smaller error constants.
+pub type Tsit5 = Rk54<Tsitouras>;
+/// The stepper of [`Dopri5`].
+pub type Dopri5Stepper<S> = Rk54Stepper<S, DormandPrince>;
+/// The stepper of [`Tsit5`].
+pub type Tsit5Stepper<S> = Rk54Stepper<S, Tsitouras>;
+
+impl<P: Pair54> Rk54<P> {
+    /// The method with the given tolerances and Hairer's defaults otherwise.
+    pub fn new(rtol: f64, atol: f64) -> Self {
+        Self {
+            rtol,
+            atol,
+            h0: None,
+            hmax: f64::INFINITY,
+            max_steps: DEFAULT_MAX_STEPS,
+            safety: 0.9,
+            beta: 0.04,
+            fac_min: 0.2,
+            fac_max: 10.0,
+            pair: PhantomData,
+        }
+    }
+    /// With a given initial step.
+    pub fn with_h0(mut self, h0: f64) -> Self {
+        self.h0 = Some(h0);
+        self
+    }
+    /// With a largest step.
+    pub fn with_hmax(mut self, hmax: f64) -> Self {
+        self.hmax = hmax;
+        self
+    }
+    /// With a different step budget.
+    pub fn with_max_steps(mut self, max_steps: u64) -> Self {
+        self.max_steps = max_steps;
+        self
+    }
+
+    fn validate(&self) -> Result<(), SimError> {
+        let (rtol, atol) = (self.rtol, self.atol);
+        if !(rtol.is_finite() && rtol > 0.0 && atol.is_finite() && atol >= 0.0) {
+            return Err(SimError::InvalidTolerance { rtol, atol });
+        }
+        if let Some(h) = self.h0 {
+            if !(h.is_finite() && h > 0.0) {
+                return Err(SimError::InvalidStep { h });
+            }
+        }
+        if self.hmax.is_nan() || self.hmax <= 0.0 {
+            return Err(SimError::InvalidStep { h: self.hmax });
+        }
+        let ok = |v: f64, lo: f64, hi: f64| v.is_finite() && v > lo && v < hi;
+        if !(ok(self.safety, 0.0, 1.0 + 1e-12)
+            && ok(self.beta, -1e-12, 0.2)
+            && ok(self.fac_min, 0.0, 1.0)
+            && self.fac_max.is_finite()
+            && self.fac_max > 1.0)
+        {
+            return Err(SimError::InvalidInput {
+                message: format!(
+                    "{} controller constants out of range: safety {}, beta {}, fac_min {}, fac_max {}",
+                    P::NAME,
+                    self.safety, self.beta, self.fac_min, self.fac_max
+                ),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// The stepper of [`Rk54`] (see [`Dopri5Stepper`], [`Tsit5Stepper`]).
+#[derive(Debug, Clone)]
+pub struct Rk54Stepper<S: State, P: Pair54> {
+    cfg: Rk54<P>,
+    t: f64,
+    x: S,
+    t_old: f64,
+    x_old: S,
+    h_used: f64,
+    /// Proposed next step (0: not yet chosen).
+    h: f64,
+    k: [S; 7],
+    /// `k[6]` holds `f(t, x)` and must move to `k[0]` before the next step.
+    fsal_pending: bool,
+    /// `ln(max(err, 1e-4))` of the last accepted step (Hairer's `FACOLD`, kept as a logarithm).
+    ln_facold: f64,
+    last_rejected: bool,
+    /// The last trial was rejected for non-finite values (time of the trial end).
+    non_finite: Option<(f64, S, bool)>,
+    stats: Stats,
+}
+
+impl<P: Pair54> Method for Rk54<P> {
+    type Stepper<S: State> = Rk54Stepper<S, P>;
+    fn stepper<S: State>(&self) -> Rk54Stepper<S, P> {
+        Rk54Stepper {
+            cfg: *self,
+            t: 0.0,
+            x: S::zeros(),
+            t_old: 0.0,
+            x_old: S::zeros(),
+            h_used: 0.0,
+            h: 0.0,
+            k: [S::zeros(); 7],
+            fsal_pending: false,
+            ln_facold: LN_FACOLD_MIN,
+            last_rejected: false,
+            non_finite: None,
+            stats: Stats::default(),
+        }
+    }
+}
+
+impl<S: State, P: Pair54> Rk54Stepper<S, P> {
+    /// Hairer's `HINIT`: initial step from f(t, x) and one Euler step.
+    fn initial_step<Sys: OdeSystem<State = S>>(&mut self, sys: &Sys, t: f64, t_end: f64) -> f64 {
+        let (rtol, atol) = (self.cfg.rtol, self.cfg.atol);
+        let x = self.x.as_slice();
+        let f0 = self.k[0].as_slice();
+        let (mut dnf, mut dny) = (0.0, 0.0);
+        for i in 0..x.len() {
+            let sk = atol + rtol * x[i].abs();
+            let sk = if sk > 0.0 { sk } else { f64::MIN_POSITIVE };
+            dnf += (f0[i] / sk).powi(2);
+            dny += (x[i] / sk).powi(2);
+        }
+        let mut h = if dnf <= 1e-10 || dny <= 1e-10 {
+            1e-6
+        } else {
+            (dny / dnf).sqrt() * 0.01
+        };
+        let span = t_end - t;
+        if span > 0.0 {
+            h = h.min(span);
+        }
+        h = h.min(self.cfg.hmax);
+        let mut x1 = self.x;
+        for (a, b) in x1.as_mut_slice().iter_mut().zip(f0) {
+            *a += h * b;
+        }
+        let mut f1 = S::zeros();
+        sys.rhs(t + h, &x1, &mut f1);
+        self.stats.rhs_evals += 1;
+        let mut der2 = 0.0;
+        for (i, (a, b)) in f1.as_slice().iter().zip(f0).enumerate() {
+            let sk = atol + rtol * x[i].abs();
+            let sk = if sk > 0.0 { sk } else { f64::MIN_POSITIVE };
+            der2 += ((a - b) / sk).powi(2);
+        }
+        let der2 = der2.sqrt() / h;
+        let der12 = der2.abs().max(dnf.sqrt());
+        let h1 = if !der12.is_finite() {
+            h * 1e-3
+        } else if der12 <= 1e-15 {
+            (h * 1e-3).max(1e-6)
+        } else {
+            (0.01 / der12).powf(1.0 / 5.0)
+        };
+        let mut h = (100.0 * h).min(h1).min(self.cfg.hmax);
+        if span > 0.0 {
+            h = h.min(span);
+        }
+        if h.is_finite() && h > 0.0 {
+            h
+        } else {
+            1e-6
+        }
+    }
+}
+
+impl<S: State, P: Pair54> Stepper<S> for Rk54Stepper<S, P> {
+    fn start<Sys: OdeSystem<State = S>>(
+        &mut self,
+        sys: &Sys,
+        t: f64,
+        x: &S,
+        t_end: f64,
+    ) -> Result<(), SimError> {
+        self.cfg.validate()?;
+        check_state(t, x)?;
+        check_plant(sys, t, x)?;
+        sys.rhs(t, x, &mut self.k[0]);
+        self.stats.rhs_evals += 1;
+        check_rhs(t, x, &self.k[0])?;
+        self.fsal_pending = false;
+        self.t = t;
+        self.x = *x;
+        self.t_old = t;
+        self.x_old = *x;
+        self.h_used = 0.0;
+        self.last_rejected = false;
+        self.non_finite = None;
+        if self.h.is_nan() || self.h <= 0.0 {
+            self.h = match self.cfg.h0 {
+                Some(h0) => h0.min(self.cfg.hmax),
+                None => self.initial_step(sys, t, t_end),
+            };
+        }
+        Ok(())
+    }
+
+    fn step<Sys: OdeSystem<State = S>>(&mut self, sys: &Sys, t_stop: f64) -> Result<(), SimError> {
+        let remaining = t_stop - self.t;
+        if remaining.is_nan() || remaining <= 0.0 {
+            return Err(SimError::InvalidSpan {
+                t0: self.t,
+                t1: t_stop,
+            });
+        }
+        if self.fsal_pending {
+            self.k[0] = self.k[6];
+            self.fsal_pending = false;
+        }
+        if negligible(remaining, self.t) {
+            self.t_old = self.t;
+            self.x_old = self.x;
+            self.h_used = 0.0;
+            self.t = t_stop;
+            return Ok(());
+        }
+        let cfg = self.cfg;
+        let expo1 = 0.2 - cfg.beta * 0.75;
+        let inv_n = 1.0 / S::DIM.max(1) as f64;
+        loop {
+            if self.stats.steps >= cfg.max_steps {
+                return Err(SimError::MaxSteps {
+                    t: self.t,
+                    steps: self.stats.steps,
+                });
+            }
+            let h_prop = self.h.min(cfg.hmax);
+            let (h, t_new, truncated) = if 1.01 * h_prop >= remaining {
+                (remaining, t_stop, true)
+            } else {
+                (h_prop, self.t + h_prop, false)
+            };
+            if !truncated && h <= 10.0 * f64::EPSILON * self.t.abs().max(f64::MIN_POSITIVE) {
+                return Err(match self.non_finite.take() {
+                    Some((tn, xs, in_state)) => {
+                        let idx = first_non_finite(xs.as_slice());
+                        match (in_state, idx) {
+                            (true, Some(index)) => SimError::NonFinite {
+                                t: tn,
+                                index,
+                                state: xs.as_slice().to_vec(),
+                            },
+                            _ => {
+                                let mut f = S::zeros();
+                                sys.rhs(tn, &xs, &mut f);
+                                let index = first_non_finite(f.as_slice()).unwrap_or(0);
+                                SimError::NonFiniteRhs {
+                                    t: tn,
+                                    index,
+                                    state: xs.as_slice().to_vec(),
+                                }
+                            }
+                        }
+                    }
+                    None => SimError::StepSizeUnderflow { t: self.t, h },
+                });
+            }
+            self.stats.steps += 1;
+            let x_new = rk_stages(sys, &P::TABLEAU, self.t, t_new, &self.x, h, &mut self.k);
+            self.stats.rhs_evals += 6;
+            // Error estimate and finiteness, branch-free so that the loop vectorises: the
+            // whole step is one dependency chain, and this sits on it. The sum of squares is
+            // summed in four partial sums (not DIM sequential additions).
+            let mut r2 = S::zeros();
+            let mut finite = true;
+            {
+                let x = self.x.as_slice();
+                let xn = x_new.as_slice();
+                let k6 = self.k[6].as_slice();
+                for (i, ri) in r2.as_mut_slice().iter_mut().enumerate() {
+                    let mut e = 0.0;
+                    for (j, ej) in P::TABLEAU.e.iter().enumerate() {
+                        if *ej != 0.0 {
+                            e += ej * self.k[j].as_slice()[i];
+                        }
+                    }
+                    e *= h;
+                    let sc = cfg.atol + cfg.rtol * x[i].abs().max(xn[i].abs());
+                    // sc = 0 (atol = 0 and a zero entry): exact zero error counts as
+                    // zero, any other error as infinitely large.
+                    let r = if sc > 0.0 { e / sc } else { e * f64::INFINITY };
+                    let r = if e == 0.0 { 0.0 } else { r };
+                    *ri = r * r;
+                    finite &= xn[i].is_finite() & k6[i].is_finite();
+                }
+            }
+            let err2 = sum4(r2.as_slice());
+            if !finite {
+                self.stats.rejected += 1;
+                let in_state = first_non_finite(x_new.as_slice()).is_some();
+                self.non_finite = Some((t_new, x_new, in_state));
+                self.h = h * 0.1;
+                self.last_rejected = true;
+                continue;
+            }
+            // Hairer's PI controller: h_new = h / fac, fac = err^expo1 / facold^beta / safety,
+            // clamped to [1/fac_max, 1/fac_min]. Evaluated as the growth factor 1/fac with
+            // one ln and one exp (ln err = ½ ln(err²/n): no sqrt, no powf, no division on
+            // the step's dependency chain; two powf calls were 15 % of a 10 s wing-rock run).
+            let ln_err = 0.5 * (err2 * inv_n).ln();
+            if ln_err <= 0.0 {
+                let grow = (cfg.safety * (cfg.beta * self.ln_facold - expo1 * ln_err).exp())
+                    .clamp(cfg.fac_min, cfg.fac_max);
+                let mut hnew = h * grow;
+                self.ln_facold = ln_err.max(LN_FACOLD_MIN);
+                if self.last_rejected {
+                    hnew = hnew.min(h);
+                }
+                if truncated && hnew > h {
+                    hnew = hnew.max(h_prop);
+                }
+                self.h = hnew.min(cfg.hmax);
+                self.last_rejected = false;
+                self.non_finite = None;
+                self.stats.accepted += 1;
+                self.t_old = self.t;
+                self.x_old = self.x;
+                self.h_used = h;
+                self.t = t_new;
+                self.x = x_new;
+                self.fsal_pending = true;
+                return check_plant(sys, self.t, &self.x);
+            }
+            self.stats.rejected += 1;
+            self.h = h * (cfg.safety * (-expo1 * ln_err).exp()).max(cfg.fac_min);
+            self.last_rejected = true;
+            self.non_finite = None;
+        }
+    }
+
+    #[inline]
+    fn t(&self) -> f64 {
+        self.t
+    }
+    #[inline]
+    fn x(&self) -> &S {
+        &self.x
+    }
+    #[inline]
+    fn t_prev(&self) -> f64 {
+        self.t_old
+    }
+
+    fn interpolate(&self, t: f64, out: &mut S) {
+        let h = self.h_used;
+        if h <= 0.0 {
+            *out = self.x;
+            return;
+        }
+        // Before the next step, k[0] is f(t_old, x_old) and k[6] is f(t, x).
+        let w = P::dense_weights((t - self.t_old) / h);
+        combine(&self.x_old, h, &w, &self.k, out);
+    }
+
+    #[inline]
+    fn stats(&self) -> Stats {
+        self.stats
+    }
+}
