@@ -489,15 +489,20 @@ def integrate_runs(wr_ad_const, wr_sympy_const, reps_cvodes, reps_scipy, sim_exe
             r = subprocess.run([str(sim_exe), str(reps), repr(rtol), repr(atol), form], capture_output=True, text=True, check=True)
             return json.loads(r.stdout)
 
-        def gen_sim(reps, rtol, atol):
-            r = subprocess.run([str(gen_exe), "sim", str(reps), repr(rtol), repr(atol)], capture_output=True, text=True, check=True)
+        def gen_sim(reps, rtol, atol, method="dopri5"):
+            r = subprocess.run(
+                [str(gen_exe), "sim", str(reps), repr(rtol), repr(atol), method], capture_output=True, text=True, check=True
+            )
             return json.loads(r.stdout)
+
+        # iandi's generated loop on each of the runtime's adaptive methods (key -> method argument).
+        gen_methods = {"iandi_generated_dopri5": "dopri5", "iandi_generated_tsit5": "tsit5"}
 
         rng = np.random.default_rng(5)
         names = ["rust_hand_dopri5", "cvodes_bdf_newton_default", "cvodes_bdf_newton_jit_rhs"]
         if gen_exe is not None:
-            names.append("iandi_generated_dopri5")
-        last_gen = None
+            names.extend(gen_methods)
+        last_gen = {}
         samples = {k: [] for k in names}
         last = None
         for _ in range(reps_cvodes):
@@ -506,9 +511,9 @@ def integrate_runs(wr_ad_const, wr_sympy_const, reps_cvodes, reps_scipy, sim_exe
                 if k == "rust_hand_dopri5":
                     last = sim(3, 1e-8, 1e-10)
                     samples[k].append(min(last["wall_s"]))
-                elif k == "iandi_generated_dopri5":
-                    last_gen = gen_sim(3, 1e-8, 1e-10)
-                    samples[k].append(min(last_gen["wall_s"]))
+                elif k in gen_methods:
+                    last_gen[k] = gen_sim(3, 1e-8, 1e-10, gen_methods[k])
+                    samples[k].append(min(last_gen[k]["wall_s"]))
                 else:
                     cwd = os.getcwd()
                     os.chdir(BUILD)
@@ -556,14 +561,15 @@ def integrate_runs(wr_ad_const, wr_sympy_const, reps_cvodes, reps_scipy, sim_exe
             "work_precision": wp_rust,
             "command": f"{Path(sim_exe).relative_to(HERE)} REPS 1e-8 1e-10 careful",
         }
-        if gen_exe is not None:
-            xg = np.array(last_gen["final_state"])
+        for gk, method in (gen_methods.items() if gen_exe is not None else []):
+            lg = last_gen[gk]
+            xg = np.array(lg["final_state"])
             wp_gen = []
             for rtol in (1e-6, 1e-8, 1e-10, 1e-12):
-                rr = gen_sim(max(3, reps_cvodes // 3), rtol, rtol * 1e-2)
+                rr = gen_sim(max(3, reps_cvodes // 3), rtol, rtol * 1e-2, method)
                 wp_gen.append(
                     {
-                        "peer": "iandi_generated_dopri5",
+                        "peer": gk,
                         "rtol": rtol,
                         "atol": rtol * 1e-2,
                         "median_wall_s": statistics.median(rr["wall_s"]),
@@ -571,25 +577,26 @@ def integrate_runs(wr_ad_const, wr_sympy_const, reps_cvodes, reps_scipy, sim_exe
                         **err(np.array(rr["final_state"])),
                     }
                 )
-            gk = "iandi_generated_dopri5"
+            cls = {"dopri5": "Dopri5", "tsit5": "Tsit5"}[method]
             out[gk] = {
-                "what": "designs' generated WingRock::closed_loop_rhs on iandi_runtime::Dopri5::new(1e-8, 1e-10); "
+                "what": f"designs' generated WingRock::closed_loop_rhs on iandi_runtime::{cls}::new(1e-8, 1e-10); "
                 "timed inside the Rust process, per round best of 3 runs",
+                "method": cls,
                 "wall_s": stats(samples[gk]),
                 "final_state": xg.tolist(),
                 **err(xg),
                 "options": {"rtol": 1e-8, "atol": 1e-10},
-                "steps": last_gen["steps"],
-                "rejected": last_gen["rejected"],
-                "rhs_evals": last_gen["rhs_evals"],
+                "steps": lg["steps"],
+                "rejected": lg["rejected"],
+                "rhs_evals": lg["rhs_evals"],
                 "paired_ratio": {
                     k: stats([a / b for a, b in zip(samples[gk], samples[k])])
                     for k in ("cvodes_bdf_newton_default", "cvodes_bdf_newton_jit_rhs", "rust_hand_dopri5")
                 },
                 "work_precision": wp_gen,
-                "command": f"{Path(gen_exe).relative_to(HERE)} sim REPS 1e-8 1e-10",
+                "command": f"{Path(gen_exe).relative_to(HERE)} sim REPS 1e-8 1e-10 {method}",
             }
-            log("iandi generated + Dopri5", f"{out[gk]['wall_s']['median']*1e3:.3f} ms, err {out[gk]['max_abs_err']:.1e}")
+            log(f"iandi generated + {cls}", f"{out[gk]['wall_s']['median']*1e3:.3f} ms, err {out[gk]['max_abs_err']:.1e}")
         log(
             "rust hand + Dopri5",
             f"{out['rust_hand_dopri5']['wall_s']['median']*1e3:.3f} ms, err {out['rust_hand_dopri5']['max_abs_err']:.1e},",

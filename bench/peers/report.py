@@ -56,7 +56,8 @@ def render(r):
     cv = min(("cvodes_bdf_newton_default", "cvodes_bdf_newton_jit_rhs", "cvodes_adams"), key=lambda k: ir[k]["wall_s"]["median"])
     w("### iandi against the peers (goals of issue #8)")
     w("")
-    if r.get("iandi_generated_rhs") or ir.get("iandi_generated_dopri5"):
+    gens = [ir[k] | {"key": k} for k in ("iandi_generated_dopri5", "iandi_generated_tsit5") if ir.get(k)]
+    if r.get("iandi_generated_rhs") or gens:
         w("Peer and iandi numbers from the tables below (same machine, same run, interleaved rounds).")
     else:
         w("Peer numbers from the tables below (same machine, same run); iandi's side is measured by the Rust "
@@ -79,23 +80,25 @@ def render(r):
         else:
             a, b = PENDING, PENDING
         w(f"| {system} closed-loop rhs, one evaluation | CasADi generated C, {what}: {fmt_ns(ns)} ns | ≤ 0.8× | {a} | {b} |")
-    gd = ir.get("iandi_generated_dopri5")
-    if gd:
-        pr = gd["paired_ratio"][cv] if cv in gd["paired_ratio"] else gd["paired_ratio"]["cvodes_bdf_newton_default"]
-        a = (f"{gd['wall_s']['median'] * 1e3:.3f} ms [{gd['wall_s']['q1'] * 1e3:.3f}–{gd['wall_s']['q3'] * 1e3:.3f}], "
-             f"Dopri5, final-state error {gd['max_abs_err']:.1e}")
-        b = f"**{pr['median']:.3f}×** [{pr['q1']:.3f}–{pr['q3']:.3f}] (paired)"
-    else:
-        a, b = PENDING, PENDING
-    w(f"| wing rock 10 s, rtol 1e-8 | CasADi cvodes (`{cv}`): {ir[cv]['wall_s']['median'] * 1e3:.3f} ms, final-state error "
-      f"{ir[cv]['max_abs_err']:.1e} | ≤ 0.1× | {a} | {b} |")
+    for gd in gens or [None]:
+        if gd:
+            pr = gd["paired_ratio"][cv] if cv in gd["paired_ratio"] else gd["paired_ratio"]["cvodes_bdf_newton_default"]
+            a = (f"{gd['wall_s']['median'] * 1e3:.3f} ms [{gd['wall_s']['q1'] * 1e3:.3f}–{gd['wall_s']['q3'] * 1e3:.3f}], "
+                 f"{gd.get('method', 'Dopri5')}, {gd['rhs_evals']} rhs evals, final-state error {gd['max_abs_err']:.1e}")
+            b = f"**{pr['median']:.3f}×** [{pr['q1']:.3f}–{pr['q3']:.3f}] (paired)"
+        else:
+            a, b = PENDING, PENDING
+        w(f"| wing rock 10 s, rtol 1e-8 | CasADi cvodes (`{cv}`): {ir[cv]['wall_s']['median'] * 1e3:.3f} ms, final-state error "
+          f"{ir[cv]['max_abs_err']:.1e} | ≤ 0.1× | {a} | {b} |")
     sp_cpu = ir["scipy_rk45"].get("cpu_s", ir["scipy_rk45"]["wall_s"])["median"]
-    w(f"| wing rock 10 s, rtol 1e-8 | SciPy RK45: {ir['scipy_rk45']['wall_s']['median'] * 1e3:.1f} ms wall, "
-      f"{sp_cpu * 1e3:.1f} ms CPU, final-state error "
-      f"{ir['scipy_rk45']['max_abs_err']:.1e} | ≤ 1/300× at equal error | "
-      + (f"{gd['wall_s']['median'] * 1e3:.3f} ms, error {gd['max_abs_err']:.1e} | 1/{sp_cpu / gd['wall_s']['median']:.0f} of SciPy's CPU time |"
-         if gd else f"{PENDING} | {PENDING} |"))
-    if ig or gd:
+    for gd in gens or [None]:
+        w(f"| wing rock 10 s, rtol 1e-8 | SciPy RK45: {ir['scipy_rk45']['wall_s']['median'] * 1e3:.1f} ms wall, "
+          f"{sp_cpu * 1e3:.1f} ms CPU, final-state error "
+          f"{ir['scipy_rk45']['max_abs_err']:.1e} | ≤ 1/300× at equal error | "
+          + (f"{gd['wall_s']['median'] * 1e3:.3f} ms ({gd.get('method', 'Dopri5')}), error {gd['max_abs_err']:.1e} | "
+             f"1/{sp_cpu / gd['wall_s']['median']:.0f} of SciPy's CPU time |"
+             if gd else f"{PENDING} | {PENDING} |"))
+    if ig or gens:
         w("")
         w("iandi's numbers in this table come from `bench/handwritten/sim/src/bin/generated_timing.rs` (the designs' "
           "generated `closed_loop_rhs`, built with `-C target-cpu=native`, timed in the same interleaved rounds as the "
@@ -270,10 +273,10 @@ def render(r):
           "[q1–q3]): " + "; ".join(f"`{k}` **{v['median']:.3f}×** [{v['q1']:.3f}–{v['q3']:.3f}]" for k, v in rh["paired_ratio"].items())
           + f". The literal-transcription rhs: {rh['literal_rhs_wall_s']['median'] * 1e3:.3f} ms. Command (from `bench/peers/`): "
           f"`{rh['command']}`.")
-    if gd:
+    for gd in gens:
         s = gd["wall_s"]
         w("")
-        w(f"iandi generated rhs on `iandi_runtime::Dopri5`: **{s['median'] * 1e3:.3f} ms** "
+        w(f"iandi generated rhs on `iandi_runtime::{gd.get('method', 'Dopri5')}`: **{s['median'] * 1e3:.3f} ms** "
           f"[{s['q1'] * 1e3:.3f}–{s['q3'] * 1e3:.3f}] over {s['n']} rounds, final-state error {gd['max_abs_err']:.1e}, "
           f"{gd['steps']} steps, {gd['rhs_evals']} rhs evals; paired ratios: "
           + "; ".join(f"÷ `{k}` **{v['median']:.3f}×** [{v['q1']:.3f}–{v['q3']:.3f}]" for k, v in gd["paired_ratio"].items())
@@ -286,7 +289,7 @@ def render(r):
     for row in (
         ir["work_precision"]
         + (ir.get("rust_hand_dopri5") or {}).get("work_precision", [])
-        + (ir.get("iandi_generated_dopri5") or {}).get("work_precision", [])
+        + [row for gd in gens for row in gd.get("work_precision", [])]
     ):
         w(f"| {row['peer']} | {row['rtol']:g} | {row['atol']:g} | {row['median_wall_s'] * 1e3:.2f} | {row['max_abs_err']:.1e} |")
     w("")

@@ -3,7 +3,7 @@
 //!
 //! usage: generated_timing <wing_rock|boost> <points.bin> <npts> <N> <reps> <const|param|indirect>
 //!        generated_timing <wing_rock|boost> <points.bin> <npts> eval <out.bin>
-//!        generated_timing sim <reps> <rtol> <atol>
+//!        generated_timing sim <reps> <rtol> <atol> [dopri5|tsit5]
 //!
 //! Points and outputs are in the peers' order (`bench/peers/reference_rhs.json`):
 //! wing rock `[x1, x2, x3, θ̂1..θ̂5]`, boost `[il, y, θ̂_E, θ̂_il]`; they are permuted
@@ -16,7 +16,7 @@ use std::time::Instant;
 use iandi_bench_handwritten::timing::{read_points, time_loop};
 use iandi_designs::boost::Boost;
 use iandi_designs::wing_rock::WingRock;
-use iandi_runtime::{solve, Dopri5, OdeSystem};
+use iandi_runtime::{solve, Dopri5, Method, OdeSystem, Tsit5};
 
 const THETA_WR: [f64; 5] = [0.0, -18.59521, 0.47947, -1.97488, 0.00954708];
 const E_TRUE: f64 = 10.0;
@@ -124,15 +124,23 @@ impl OdeSystem for GenLoop {
 }
 
 fn sim(args: &[String]) -> Result<(), String> {
+    const USAGE: &str = "usage: generated_timing sim <reps> <rtol> <atol> [dopri5|tsit5]";
     let p = |i: usize| -> Result<f64, String> {
         args.get(i)
             .and_then(|s| s.parse::<f64>().ok())
-            .ok_or_else(|| "usage: generated_timing sim <reps> <rtol> <atol>".to_string())
+            .ok_or_else(|| USAGE.to_string())
     };
     let (reps, rtol, atol) = (p(1)? as usize, p(2)?, p(3)?);
+    match args.get(4).map(String::as_str).unwrap_or("dopri5") {
+        "dopri5" => sim_with(reps, &Dopri5::new(rtol, atol)),
+        "tsit5" => sim_with(reps, &Tsit5::new(rtol, atol)),
+        other => Err(format!("unknown method {other:?}; {USAGE}")),
+    }
+}
+
+fn sim_with<M: Method>(reps: usize, method: &M) -> Result<(), String> {
     let sys = GenLoop(WingRock::default());
     let x0 = [0.4, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
-    let method = Dopri5::new(rtol, atol);
     let mut times = Vec::new();
     let mut last = None;
     for r in 0..=reps {
@@ -142,7 +150,7 @@ fn sim(args: &[String]) -> Result<(), String> {
             0.0,
             black_box(x0),
             10.0,
-            &method,
+            method,
             |_, _| {},
         )
         .map_err(|e| e.to_string())?;
@@ -205,7 +213,7 @@ fn main() -> ExitCode {
             }
             Err(e) => Err(e),
         },
-        _ => Err("usage: generated_timing <wing_rock|boost> <points.bin> <npts> <N> <reps> <mode> | ... eval <out> | sim <reps> <rtol> <atol>".into()),
+        _ => Err("usage: generated_timing <wing_rock|boost> <points.bin> <npts> <N> <reps> <mode> | ... eval <out> | sim <reps> <rtol> <atol> [dopri5|tsit5]".into()),
     };
     match res {
         Ok(()) => ExitCode::SUCCESS,
