@@ -31,6 +31,9 @@
 //!   several products bound once); [`program_with`] shares
 //!   partial sums (a sum containing all terms of another needed sum reads it)
 //!   and lets symbols stand for expressions (fused closed-loop programs).
+//! * [`cost`] weighs a program's operations, for callers that choose between
+//!   programs computing the same thing (the macro's closed loop: update law as
+//!   written or with the control substituted).
 //!
 //! The emitted code computes what [`crate::Ctx::eval`] computes, up to
 //! rounding: `x / y^n` versus `x * y^-n`, and the rewrites above reassociate
@@ -666,6 +669,66 @@ fn top(e: &IrExpr, sym: &dyn Fn(&str) -> TokenStream) -> TokenStream {
             }
         }
     }
+}
+
+// ------------------------------------------------------------------ cost model
+
+/// Weighted operation count of a program: what evaluating it once costs, in
+/// units of one addition or multiplication (a division 8, `sqrt` 8, a
+/// transcendental call 40, `powf` 60; `powi(k)` its square-and-multiply steps).
+/// Bindings count once, however often they are read. For choosing between
+/// programs that compute the same thing (never affects values); compare
+/// programs after [`optimize`], which is what [`emit_block`] lowers.
+pub fn cost(p: &Program) -> u32 {
+    p.assigns
+        .iter()
+        .map(|(_, v)| v)
+        .chain(&p.outputs)
+        .map(expr_cost)
+        .fold(0, u32::saturating_add)
+}
+
+fn expr_cost(e: &IrExpr) -> u32 {
+    const DIV: u32 = 8;
+    let kids =
+        |xs: &mut dyn Iterator<Item = &IrExpr>| xs.map(expr_cost).fold(0, u32::saturating_add);
+    let own = match e {
+        IrExpr::Lit(_) | IrExpr::Sym(_) | IrExpr::Tmp(_) => 0,
+        IrExpr::Neg(_) => 1,
+        IrExpr::Sum(parts) => {
+            let leading_minus = parts.first().is_some_and(|(n, _)| *n);
+            parts.len().saturating_sub(1) as u32 + u32::from(leading_minus)
+        }
+        IrExpr::Prod(n, d) => {
+            let muls = n.len().saturating_sub(1) + d.len().saturating_sub(1);
+            muls as u32 + if d.is_empty() { 0 } else { DIV }
+        }
+        IrExpr::Powi(_, k) => {
+            let m = k.unsigned_abs();
+            let bits = 32 - m.leading_zeros();
+            let steps = (bits + m.count_ones()).saturating_sub(2);
+            steps + if *k < 0 { DIV } else { 0 }
+        }
+        IrExpr::Sqrt(_) => DIV,
+        IrExpr::Powf(..) => 60,
+        IrExpr::Call(f, _) => match f {
+            Func::Abs => 1,
+            Func::Min | Func::Max => 1,
+            Func::Sat => 2,
+            Func::Sign | Func::Ite(_) => 3,
+            Func::Sqrt => DIV,
+            _ => 40,
+        },
+    };
+    let inner = match e {
+        IrExpr::Neg(a) | IrExpr::Powi(a, _) | IrExpr::Sqrt(a) => expr_cost(a),
+        IrExpr::Sum(parts) => kids(&mut parts.iter().map(|(_, x)| x)),
+        IrExpr::Prod(n, d) => kids(&mut n.iter().chain(d)),
+        IrExpr::Powf(b, x) => expr_cost(b).saturating_add(expr_cost(x)),
+        IrExpr::Call(_, a) => kids(&mut a.iter()),
+        IrExpr::Lit(_) | IrExpr::Sym(_) | IrExpr::Tmp(_) => 0,
+    };
+    own.saturating_add(inner)
 }
 
 // ------------------------------------------------------------------ IR rewrites

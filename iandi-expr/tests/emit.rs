@@ -192,3 +192,34 @@ fn a_quotient_used_twice_divides_once() {
     assert_eq!(t.matches("/ C").count(), 1, "{t}");
     assert!(t.contains("let __t0 : f64 = t / C ;"), "{t}");
 }
+
+#[test]
+fn cost_counts_operations_with_weights_and_bindings_once() {
+    let cost = |src: &[&str]| {
+        let mut cx = Ctx::new();
+        let outs: Vec<_> = src.iter().map(|s| cx.parse(s).unwrap()).collect();
+        emit::cost(&emit::optimize(&emit::program(&cx, &outs)))
+    };
+    assert_eq!(cost(&["x"]), 0);
+    assert_eq!(cost(&["a + b"]), 1);
+    assert_eq!(cost(&["a*b + c"]), 2);
+    assert_eq!(cost(&["-a"]), 1);
+    // a division weighs 8, a transcendental call 40
+    assert_eq!(cost(&["a/b"]), 8);
+    assert_eq!(cost(&["sin(x)"]), 40);
+    // square and multiply: x^2 one product, x^3 two, x^4 two
+    assert_eq!(cost(&["x^2"]), 1);
+    assert_eq!(cost(&["x^3"]), 2);
+    assert_eq!(cost(&["x^4"]), 2);
+    // a shared subexpression is bound and paid for once
+    assert_eq!(cost(&["sin(x + y)", "cos(x + y)"]), 1 + 40 + 40);
+    // what the closed-loop emitter compares: the update law of Example 1 with u
+    // as written costs more than with the control substituted (γkx³)
+    let mut cx = Ctx::new();
+    let u = cx.parse("-k*x - th*x^2").unwrap();
+    let w = cx.parse("-g*(th*x^2 + u)*x^2").unwrap();
+    let w_closed = cx.parse("g*k*x^3").unwrap();
+    let as_written = emit::optimize(&emit::program_with(&cx, &[("u", u)], &[w]));
+    let substituted = emit::optimize(&emit::program(&cx, &[w_closed]));
+    assert!(emit::cost(&substituted) < emit::cost(&as_written));
+}
