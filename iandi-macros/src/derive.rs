@@ -123,6 +123,9 @@ pub struct Derived {
     pub bounds: Vec<Option<(Id, Id)>>,
     /// Input bounds (lo, hi) per input element, as expressions of constants.
     pub laws: Vec<Law>,
+    /// The entries of every non-trivial `let`, `(name, value)` (`s_0`, `s_1`, ..),
+    /// as the readable laws keep them (the emitter may compute them as bindings).
+    pub lets: Vec<(String, Id)>,
     pub symbols: Vec<(String, String)>,
     pub invariance: String,
     pub structure: String,
@@ -1456,6 +1459,7 @@ impl<'a> Eng<'a> {
             outputs,
             bounds: bounds_out,
             laws,
+            lets: atoms.iter().map(|(b, _, n)| (n.clone(), *b)).collect(),
             symbols,
             invariance,
             structure,

@@ -58,27 +58,106 @@ impl<'a> Em<'a> {
         quote! { #(#bindings)* [#(#outputs),*] }
     }
 
-    /// Like [`Em::block`], with symbols standing for expressions
-    /// (`iandi_expr::emit::program_with`): one program, shared bindings.
-    fn fused(&self, defs: &[(&str, Id)], outs: &[Id], env: &Env) -> TokenStream {
-        let code = iandi_expr::emit::emit_block_with(
-            &self.x.cx,
-            defs,
-            outs,
-            &|name: &str| -> TokenStream {
-                match env.get(name) {
-                    Some(t) => t.clone(),
-                    None => {
-                        self.missing.borrow_mut().push(name.to_string());
-                        quote!(::core::f64::NAN)
+    /// The closed-loop body: plant and update law in one program
+    /// (`iandi_expr::emit::program_with`), the inputs defined as the control law
+    /// (`defs`), so everything they share is computed once.
+    ///
+    /// Where the update law reads the inputs, the control law is also substituted
+    /// into it symbolically and simplified (what the derivation reports as
+    /// `w_closed`): I&I update laws contain `∂β/∂y·f(y, u, θ̂)`, in which the
+    /// control often cancels (`rot(θ̂)·rot(−θ̂) = 1` in the visual servo,
+    /// `γ(θ̂x² + u)x² = γkx³` in Example 1). Two substituted forms are tried:
+    /// simplified as is, and with the `let` entries kept as atoms (defined as
+    /// their values, so `sᵀ(s + ẋ* + ẍ*)` is not expanded into a polynomial of
+    /// `x` and `x*`). The cheapest program by `iandi_expr::emit::cost` is
+    /// emitted; ties keep the earlier candidate (the law as written first). All
+    /// compute the same closed loop (the control includes its input bounds), up
+    /// to rounding.
+    fn closed_loop(&self, defs: &[(&str, Id)], env: &Env) -> TokenStream {
+        use iandi_expr::emit::{cost, optimize, program_with};
+        let x = self.x;
+        let outs: Vec<Id> = x.plant.iter().chain(&x.w).copied().collect();
+        let mut program = optimize(&program_with(&x.cx, defs, &outs));
+        let inputs: Vec<&str> = defs.iter().map(|&(u, _)| u).collect();
+        if !reads_any(&x.cx, &x.w, &inputs) {
+            return self.lower(&program, env);
+        }
+        // new nodes go into a copy of the arena (the derivation's memo tables come
+        // along: it already simplified these substitutions for `w_closed`)
+        let mut cx = x.cx.clone();
+        let u_pairs: Vec<(Id, Id)> = defs.iter().map(|&(u, c)| (cx.sym(u), c)).collect();
+        let atoms: Vec<(Id, Id, &str)> = x
+            .lets
+            .iter()
+            .map(|(name, body)| (*body, cx.sym(name), name.as_str()))
+            .collect();
+        let body_to_atom: Vec<(Id, Id)> = atoms.iter().map(|&(b, a, _)| (b, a)).collect();
+        let closed: Vec<Id> = x.w.iter().map(|&w| cx.subs(w, &u_pairs)).collect();
+        let mut candidates: Vec<(Vec<Id>, bool)> = Vec::new();
+        let plain: Vec<Id> = closed
+            .iter()
+            .map(|&e| crate::derive::shortest(&mut cx, e))
+            .collect();
+        candidates.push((plain, false));
+        if !atoms.is_empty() {
+            let with_atoms: Vec<Id> = closed
+                .iter()
+                .map(|&e| {
+                    let e = cx.subs(e, &body_to_atom);
+                    crate::derive::shortest(&mut cx, e)
+                })
+                .collect();
+            candidates.push((with_atoms, true));
+        }
+        for (w, use_atoms) in candidates {
+            let mut all_defs: Vec<(&str, Id)> = defs.to_vec();
+            if use_atoms {
+                for &(body, atom, name) in &atoms {
+                    if w.iter().any(|&e| cx.depends_on(e, atom)) {
+                        all_defs.push((name, body));
                     }
                 }
-            },
-        );
+            }
+            let outs: Vec<Id> = x.plant.iter().chain(&w).copied().collect();
+            let p = optimize(&program_with(&cx, &all_defs, &outs));
+            if cost(&p) < cost(&program) {
+                program = p;
+            }
+        }
+        self.lower(&program, env)
+    }
+
+    /// Tokens for a program under `env`: `bindings; [outputs]`.
+    fn lower(&self, program: &iandi_expr::emit::Program, env: &Env) -> TokenStream {
+        let code = iandi_expr::emit::lower_program(program, &|name: &str| -> TokenStream {
+            match env.get(name) {
+                Some(t) => t.clone(),
+                None => {
+                    self.missing.borrow_mut().push(name.to_string());
+                    quote!(::core::f64::NAN)
+                }
+            }
+        });
         let bindings = &code.bindings;
         let outputs = &code.outputs;
         quote! { #(#bindings)* [#(#outputs),*] }
     }
+}
+
+/// Whether any of `roots` contains a symbol named in `names`.
+fn reads_any(cx: &iandi_expr::Ctx, roots: &[Id], names: &[&str]) -> bool {
+    let mut seen = std::collections::HashSet::new();
+    let mut stack: Vec<Id> = roots.to_vec();
+    while let Some(n) = stack.pop() {
+        if !seen.insert(n) {
+            continue;
+        }
+        if cx.symbol_name(n).is_some_and(|s| names.contains(&s)) {
+            return true;
+        }
+        stack.extend(cx.children(n));
+    }
+    false
 }
 
 pub fn emit(d: &Design, _c: &Checked, x: &Derived) -> TokenStream {
@@ -207,8 +286,7 @@ pub fn emit(d: &Design, _c: &Checked, x: &Derived) -> TokenStream {
         .zip(&x.control)
         .map(|(u, &c)| (u.as_str(), c))
         .collect();
-    let loop_outs: Vec<Id> = x.plant.iter().chain(&x.w).copied().collect();
-    let loop_body = em.fused(&loop_defs, &loop_outs, &loop_env);
+    let loop_body = em.closed_loop(&loop_defs, &loop_env);
     let man_ids: Vec<Id> = x
         .manifolds
         .iter()
