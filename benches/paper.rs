@@ -203,17 +203,17 @@ impl OdeSystem for Example1Hand {
 
 /// Visual servo (26)-(27) by hand: s = x - x* - x*', u = -e^{-J(θ̂+|s|²/2)} s / a_m,
 /// θ̂' = sᵀ(s + x*' + x*''), plant ẋ = a e^{Jθ} u.
+#[derive(Clone, Copy)]
 struct VisualServoHand {
     a_m: f64,
     a: f64,
     theta: f64,
     r: [f64; 6],
 }
-impl OdeSystem for VisualServoHand {
-    type State = [f64; 3];
+impl VisualServoHand {
+    /// The closed-loop rhs at reference `r`.
     #[inline]
-    fn rhs(&self, _t: f64, x: &[f64; 3], dx: &mut [f64; 3]) {
-        let r = &self.r;
+    fn laws(&self, x: &[f64; 3], r: &[f64; 6]) -> [f64; 3] {
         let s = [x[0] - r[0] - r[2], x[1] - r[1] - r[3]];
         let est = x[2] + 0.5 * (s[0] * s[0] + s[1] * s[1]);
         let (se, ce) = est.sin_cos();
@@ -224,11 +224,34 @@ impl OdeSystem for VisualServoHand {
         ];
         let (st, ct) = self.theta.sin_cos();
         let w = s[0] * (s[0] + r[2] + r[4]) + s[1] * (s[1] + r[3] + r[5]);
-        *dx = [
+        [
             self.a * (ct * u[0] - st * u[1]),
             self.a * (st * u[0] + ct * u[1]),
             w,
-        ];
+        ]
+    }
+}
+impl OdeSystem for VisualServoHand {
+    type State = [f64; 3];
+    #[inline]
+    fn rhs(&self, _t: f64, x: &[f64; 3], dx: &mut [f64; 3]) {
+        *dx = self.laws(x, &self.r);
+    }
+}
+
+/// The same hand-written laws, reading the reference through a `fn` pointer per
+/// evaluation as the generated `VisualServoLoop` must (its `reference` field): the
+/// like-for-like baseline of the generated loop row.
+struct VisualServoHandFnRef {
+    hand: VisualServoHand,
+    reference: fn(f64) -> [f64; 6],
+}
+impl OdeSystem for VisualServoHandFnRef {
+    type State = [f64; 3];
+    #[inline]
+    fn rhs(&self, t: f64, x: &[f64; 3], dx: &mut [f64; 3]) {
+        let r = (self.reference)(t);
+        *dx = self.hand.laws(x, &r);
     }
 }
 
@@ -273,10 +296,42 @@ fn small_designs(c: &mut Criterion) {
             "visual servo rhs differ at {p:?}: {a:?} {b:?}"
         );
     }
+    // The generated loop reads its reference through a `fn` pointer on every
+    // evaluation; the plain hand-written baseline holds it as a constant. Two more
+    // rows compare like with like: the generated method with the reference passed as
+    // a constant (against "hand-written"), and the hand-written laws with the same
+    // `fn`-pointer reference (against "generated").
+    let hand_fn = VisualServoHandFnRef {
+        hand,
+        reference: |_t| VS_REF,
+    };
+    let design = VisualServo::default();
+    for p in &pts {
+        let (mut a, mut b) = ([0.0; 3], [0.0; 3]);
+        hand_fn.rhs(0.0, p, &mut a);
+        hand.rhs(0.0, p, &mut b);
+        assert_eq!(a, b, "hand-written rhs with and without the fn reference");
+        let m = design.closed_loop_rhs(0.0, p, &gen.theta, &gen.uncertain, &VS_REF);
+        gen.rhs(0.0, p, &mut a);
+        assert_eq!(m, a, "generated method and loop differ at {p:?}");
+    }
     let mut g = c.benchmark_group("visual_servo/closed_loop_rhs");
     g.throughput(Throughput::Elements(pts.len() as u64));
     g.bench_function("generated", |bch| bch.iter(|| rhs_sum(&gen, &pts)));
     g.bench_function("hand-written", |bch| bch.iter(|| rhs_sum(&hand, &pts)));
+    g.bench_function("generated-method", |bch| {
+        bch.iter(|| {
+            let mut acc = 0.0;
+            for p in &pts {
+                let dx = design.closed_loop_rhs(0.0, black_box(p), &[1.0], &[0.7], &VS_REF);
+                acc += dx.iter().sum::<f64>();
+            }
+            acc
+        })
+    });
+    g.bench_function("hand-written-fn-reference", |bch| {
+        bch.iter(|| rhs_sum(&hand_fn, &pts))
+    });
     g.finish();
 }
 
