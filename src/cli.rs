@@ -17,6 +17,8 @@ pub enum CliError {
     Simulation(String),
     /// Reading or writing a file failed (exit code 4).
     Io(String),
+    /// `reproduce --strict`: some of the paper's claims were not reproduced (exit code 5).
+    ClaimsNotReproduced(String),
 }
 
 impl CliError {
@@ -26,6 +28,7 @@ impl CliError {
             CliError::Usage(_) => 2,
             CliError::Simulation(_) => 3,
             CliError::Io(_) => 4,
+            CliError::ClaimsNotReproduced(_) => 5,
         }
     }
 }
@@ -36,6 +39,7 @@ impl std::fmt::Display for CliError {
             CliError::Usage(m) => write!(f, "{m}"),
             CliError::Simulation(m) => write!(f, "simulation failed: {m}"),
             CliError::Io(m) => write!(f, "i/o error: {m}"),
+            CliError::ClaimsNotReproduced(m) => write!(f, "claims not reproduced: {m}"),
         }
     }
 }

@@ -217,3 +217,24 @@ fn reproduce_writes_summary_and_figures() {
     assert_eq!(code, 2, "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `--strict` turns claims that were not reproduced into exit code 5. Example 1's claims
+/// all hold; the boost converter's "small overshoot" claim does not (89 % on the averaged
+/// plant, reported in the summary), so only the second run fails.
+#[test]
+fn reproduce_strict_fails_on_claims_not_reproduced() {
+    let dir = std::env::temp_dir().join(format!("iandi-strict-{}", std::process::id()));
+    let d = dir.to_str().unwrap();
+    let (code, out, err) = iandi(&["reproduce", "--out", d, "--only", "example1", "--strict"]);
+    assert_eq!(code, 0, "{out}\n{err}");
+    let (code, out, err) = iandi(&["reproduce", "--out", d, "--only", "boost", "--strict"]);
+    assert_eq!(code, 5, "{out}\n{err}");
+    assert!(err.contains("claims not reproduced"), "{err}");
+    let summary = std::fs::read_to_string(dir.join("summary.md")).unwrap();
+    assert!(summary.contains("| boost |"), "{summary}");
+    // without --strict the same run reports and succeeds
+    let (code, _, err) = iandi(&["reproduce", "--out", d, "--only", "boost"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("not reproduced"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -82,6 +82,10 @@ enum Command {
         /// Only these examples (default: all).
         #[arg(long)]
         only: Vec<String>,
+        /// Exit with code 5 when any claim is not reproduced (default: report it and exit 0;
+        /// a failed example is exit code 3 either way).
+        #[arg(long)]
+        strict: bool,
     },
 }
 
@@ -121,7 +125,7 @@ fn main() -> ExitCode {
             csv,
             quiet,
         } => sweep(&design, runs, seed, csv.as_deref(), !quiet),
-        Command::Reproduce { out, only } => reproduce(&out, &only),
+        Command::Reproduce { out, only, strict } => reproduce(&out, &only, strict),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -201,7 +205,7 @@ fn sweep(
     Ok(())
 }
 
-fn reproduce(out: &Path, only: &[String]) -> Result<(), cli::CliError> {
+fn reproduce(out: &Path, only: &[String], strict: bool) -> Result<(), cli::CliError> {
     let report = cli::reproduce_all(out, only, true)?;
     println!("{}", report.summary_path.display());
     if report.failed_claims > 0 || !report.errors.is_empty() {
@@ -214,6 +218,13 @@ fn reproduce(out: &Path, only: &[String]) -> Result<(), cli::CliError> {
     }
     if !report.errors.is_empty() {
         return Err(cli::CliError::Simulation(report.errors.join("; ")));
+    }
+    if strict && report.failed_claims > 0 {
+        return Err(cli::CliError::ClaimsNotReproduced(format!(
+            "{} (--strict); see {}",
+            report.failed_claims,
+            report.summary_path.display()
+        )));
     }
     Ok(())
 }
