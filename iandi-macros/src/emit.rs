@@ -723,15 +723,18 @@ pub fn emit(d: &Design, _c: &Checked, x: &Derived) -> TokenStream {
 
         #[doc = #loop_doc]
         #[derive(Clone, Copy, Debug)]
-        #vis struct #loop_name {
+        #vis struct #loop_name<R = fn(f64) -> [f64; #lr]> {
             /// The controller (gains, known constants, nominals).
             pub design: #name,
             /// True values of the estimated quantities (entries of unmeasured states unused).
             pub theta: [f64; #lq],
             /// True values of the uncertain constants.
             pub uncertain: [f64; #lp],
-            /// The reference signal `r(t)` (each reference, then its derivatives).
-            pub reference: fn(f64) -> [f64; #lr],
+            /// The reference signal `r(t)` (each reference, then its derivatives): a `fn`
+            /// pointer by default (an indirect call per evaluation); any
+            /// `Fn(f64) -> [f64; N]`, e.g. a closure capturing its parameters, through
+            /// `with_reference` (inlined into the right-hand side).
+            pub reference: R,
         }
 
         impl #loop_name {
@@ -746,7 +749,20 @@ pub fn emit(d: &Design, _c: &Checked, x: &Derived) -> TokenStream {
             }
         }
 
-        impl #krate::OdeSystem for #loop_name {
+        impl<R> #loop_name<R> {
+            /// The same loop reading its reference from `reference` (each reference, then
+            /// its derivatives); a closure is inlined into the right-hand side.
+            pub fn with_reference<F: Fn(f64) -> [f64; #lr]>(self, reference: F) -> #loop_name<F> {
+                #loop_name {
+                    design: self.design,
+                    theta: self.theta,
+                    uncertain: self.uncertain,
+                    reference,
+                }
+            }
+        }
+
+        impl<R: Fn(f64) -> [f64; #lr]> #krate::OdeSystem for #loop_name<R> {
             type State = [f64; #lnc];
             #[inline]
             fn rhs(&self, t: f64, x: &[f64; #lnc], dx: &mut [f64; #lnc]) {
