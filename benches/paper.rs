@@ -19,7 +19,7 @@ use iandi::designs::boost::Boost;
 use iandi::designs::example1::Example1;
 use iandi::designs::visual_servo::VisualServo;
 use iandi::designs::wing_rock::WingRock;
-use iandi_runtime::{solve, Dopri5, OdeSystem};
+use iandi_runtime::{solve, Dopri5, OdeSystem, Tsit5};
 
 #[path = "../bench/handwritten/src/wing_rock.rs"]
 #[allow(dead_code)]
@@ -110,6 +110,14 @@ fn wing_rock(c: &mut Criterion) {
     });
     g.bench_function("hand-written", |bch| {
         bch.iter(|| solve(black_box(&hand_loop), 0.0, x0, 10.0, &method, |_, _| {}).map(|s| s.x[0]))
+    });
+    // The same run on Tsit5 (same controller and error norm, other coefficients).
+    let tsit5 = Tsit5::new(1e-8, 1e-10);
+    g.bench_function("generated-tsit5", |bch| {
+        bch.iter(|| solve(black_box(&gen_loop), 0.0, x0, 10.0, &tsit5, |_, _| {}).map(|s| s.x[0]))
+    });
+    g.bench_function("hand-written-tsit5", |bch| {
+        bch.iter(|| solve(black_box(&hand_loop), 0.0, x0, 10.0, &tsit5, |_, _| {}).map(|s| s.x[0]))
     });
     g.finish();
 }
@@ -277,9 +285,12 @@ fn small_designs(c: &mut Criterion) {
     g.bench_function("hand-written", |bch| bch.iter(|| rhs_sum(&hand, &pts)));
     g.finish();
 
-    let mut gen = VisualServo::default().closed_loop([1.0]);
-    gen.uncertain = [0.7];
-    gen.reference = |_t| VS_REF;
+    // The loop's reference as a closure (inlined, like the hand-written constant) and,
+    // below, as the default `fn` pointer (an indirect call per evaluation).
+    let mut gen_fn = VisualServo::default().closed_loop([1.0]);
+    gen_fn.uncertain = [0.7];
+    gen_fn.reference = |_t| VS_REF;
+    let gen = gen_fn.with_reference(|_t| VS_REF);
     let hand = VisualServoHand {
         a_m: 0.5,
         a: 0.7,
@@ -296,11 +307,9 @@ fn small_designs(c: &mut Criterion) {
             "visual servo rhs differ at {p:?}: {a:?} {b:?}"
         );
     }
-    // The generated loop reads its reference through a `fn` pointer on every
-    // evaluation; the plain hand-written baseline holds it as a constant. Two more
-    // rows compare like with like: the generated method with the reference passed as
-    // a constant (against "hand-written"), and the hand-written laws with the same
-    // `fn`-pointer reference (against "generated").
+    // Like with like for the `fn`-pointer form too: the hand-written laws reading the
+    // same `fn`-pointer reference (row "hand-written-fn-reference" against
+    // "generated-fn-reference").
     let hand_fn = VisualServoHandFnRef {
         hand,
         reference: |_t| VS_REF,
@@ -314,20 +323,18 @@ fn small_designs(c: &mut Criterion) {
         let m = design.closed_loop_rhs(0.0, p, &gen.theta, &gen.uncertain, &VS_REF);
         gen.rhs(0.0, p, &mut a);
         assert_eq!(m, a, "generated method and loop differ at {p:?}");
+        gen_fn.rhs(0.0, p, &mut b);
+        assert_eq!(
+            a, b,
+            "generated loop with closure and fn reference differ at {p:?}"
+        );
     }
     let mut g = c.benchmark_group("visual_servo/closed_loop_rhs");
     g.throughput(Throughput::Elements(pts.len() as u64));
     g.bench_function("generated", |bch| bch.iter(|| rhs_sum(&gen, &pts)));
     g.bench_function("hand-written", |bch| bch.iter(|| rhs_sum(&hand, &pts)));
-    g.bench_function("generated-method", |bch| {
-        bch.iter(|| {
-            let mut acc = 0.0;
-            for p in &pts {
-                let dx = design.closed_loop_rhs(0.0, black_box(p), &[1.0], &[0.7], &VS_REF);
-                acc += dx.iter().sum::<f64>();
-            }
-            acc
-        })
+    g.bench_function("generated-fn-reference", |bch| {
+        bch.iter(|| rhs_sum(&gen_fn, &pts))
     });
     g.bench_function("hand-written-fn-reference", |bch| {
         bch.iter(|| rhs_sum(&hand_fn, &pts))
