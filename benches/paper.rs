@@ -140,8 +140,11 @@ impl OdeSystem for BoostHandLoop {
 
 fn boost(c: &mut Criterion) {
     let e = 10.0;
-    let mut gen_loop = Boost::default().closed_loop([e, 0.0]);
-    gen_loop.reference = |_t| [15.0];
+    // Reference as a closure (inlined, like the hand-written constant); the `fn`-pointer
+    // form (the loop's default field type) is timed as its own row.
+    let mut gen_fn_loop = Boost::default().closed_loop([e, 0.0]);
+    gen_fn_loop.reference = |_t| [15.0];
+    let gen_loop = gen_fn_loop.with_reference(|_t| [15.0]);
     let hand_loop = BoostHandLoop(BoostHand::default(), e, 15.0);
     let pts: Vec<[f64; 4]> = points(256, &[10.0, 1.0, 4.0, 4.0], 2)
         .into_iter()
@@ -156,23 +159,18 @@ fn boost(c: &mut Criterion) {
             rel_err(&a, &b) < 1e-12,
             "boost rhs differ at {p:?}: {a:?} vs {b:?}"
         );
+        gen_fn_loop.rhs(0.0, p, &mut b);
+        assert_eq!(
+            a, b,
+            "boost loop with closure and fn reference differ at {p:?}"
+        );
     }
     let mut g = c.benchmark_group("boost/closed_loop_rhs");
     g.throughput(Throughput::Elements(pts.len() as u64));
     g.bench_function("generated", |bch| bch.iter(|| rhs_sum(&gen_loop, &pts)));
     g.bench_function("hand-written", |bch| bch.iter(|| rhs_sum(&hand_loop, &pts)));
-    // The generated method itself, reference passed as a constant (no `fn` pointer call),
-    // to separate the laws' cost from the loop's reference lookup.
-    let design = Boost::default();
-    g.bench_function("generated-method", |bch| {
-        bch.iter(|| {
-            let mut acc = 0.0;
-            for p in &pts {
-                let dx = design.closed_loop_rhs(0.0, black_box(p), &[e, 0.0], &[], &[15.0]);
-                acc += dx.iter().sum::<f64>();
-            }
-            acc
-        })
+    g.bench_function("generated-fn-reference", |bch| {
+        bch.iter(|| rhs_sum(&gen_fn_loop, &pts))
     });
     g.finish();
 
