@@ -277,7 +277,8 @@ def build_rust_sim():
         ("generated", ["--features", "generated"], rel / "generated_timing"),
     ):
         r = subprocess.run(
-            ["cargo", "build", "--release", "--offline", "--quiet", *extra], cwd=RUST_DIR / "sim", env=env, capture_output=True, text=True
+            # not --offline: the workspace crates' dependencies may not be fetched yet on a fresh machine
+            ["cargo", "build", "--release", "--quiet", *extra], cwd=RUST_DIR / "sim", env=env, capture_output=True, text=True
         )
         if r.returncode != 0:
             log(f"bench/handwritten/sim ({key}) did not build; skipped:", r.stderr[-1500:])
