@@ -10,18 +10,9 @@
 
 use iandi_runtime::Design;
 
-mod ex1 {
-    include!("../../designs/src/example1/design.rs");
-}
-mod wr {
-    include!("../../designs/src/wing_rock/design.rs");
-}
-mod bo {
-    include!("../../designs/src/boost/design.rs");
-}
-mod vs {
-    include!("../../designs/src/visual_servo/design.rs");
-}
+mod paper_designs;
+
+use paper_designs::{bo, ex1, vs, wr, Rng};
 
 mod bounded {
     iandi_runtime::design! {
@@ -52,18 +43,6 @@ mod lets {
         let e = x - xs;
         beta theta = norm2(e) / 2;
         control u = -k * e - est(theta) * x + der(xs);
-    }
-}
-
-/// Deterministic uniform numbers in [-a, a].
-struct Rng(u64);
-impl Rng {
-    fn f(&mut self, a: f64) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        a * (((self.0 >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0)
     }
 }
 

@@ -4,30 +4,9 @@
 
 #![allow(clippy::needless_range_loop)]
 
-mod ex1 {
-    include!("../../designs/src/example1/design.rs");
-}
-mod wr {
-    include!("../../designs/src/wing_rock/design.rs");
-}
-mod bo {
-    include!("../../designs/src/boost/design.rs");
-}
-mod vs {
-    include!("../../designs/src/visual_servo/design.rs");
-}
+mod paper_designs;
 
-/// Deterministic uniform numbers in [-a, a].
-struct Rng(u64);
-impl Rng {
-    fn f(&mut self, a: f64) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((self.0 >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0) * a
-    }
-}
+use paper_designs::{bo, ex1, vs, wr, Rng};
 
 fn close(a: f64, b: f64, what: &str) {
     let tol = 1e-9 * (1.0 + a.abs().max(b.abs()));
