@@ -108,7 +108,8 @@ pub struct Rk54<P: Pair54> {
 /// Adaptive Dormand–Prince 5(4) (Hairer's `DOPRI5`): the default method.
 pub type Dopri5 = Rk54<DormandPrince>;
 /// Adaptive Tsitouras 5(4) (`Tsit5`): the same controller and cost per step
-/// as [`Dopri5`], smaller error constants.
+/// as [`Dopri5`], other coefficients (on the 10 s wing-rock run of
+/// `BENCHMARKS.md` it needs 3236 rhs evaluations where Dopri5 needs 3656).
 pub type Tsit5 = Rk54<Tsitouras>;
 /// The stepper of [`Dopri5`].
 pub type Dopri5Stepper<S> = Rk54Stepper<S, DormandPrince>;
