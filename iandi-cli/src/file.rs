@@ -107,9 +107,11 @@ impl SourceFile {
     }
 
     /// Derives one block: the design and its derivation, or every error
-    /// rendered against the file.
-    pub fn derive(&self, block: Block) -> Result<(Design, Derived), CliError> {
-        iandi_design::derive_tokens(block.tokens)
+    /// rendered against the file. `threads` > 1 lets the record's readable
+    /// forms run in parallel (the same record; the context's node numbering
+    /// differs, so the simulating commands derive on one thread).
+    pub fn derive(&self, block: Block, threads: usize) -> Result<(Design, Derived), CliError> {
+        iandi_design::derive_tokens_with(block.tokens, threads)
             .map_err(|errs| CliError::Usage(self.render(&errors_of(&errs, ""))))
     }
 

@@ -166,7 +166,7 @@ pub struct Loaded {
 pub fn load(path: &Path, pick: Option<&str>) -> Result<Loaded, CliError> {
     let file = SourceFile::read(path)?;
     let block = file.pick(pick)?;
-    let (design, derived) = file.derive(block)?;
+    let (design, derived) = file.derive(block, 1)?;
     let name = design
         .name
         .as_ref()
@@ -189,9 +189,10 @@ pub fn records(path: &Path, pick: Option<&str>, latex: bool) -> Result<Vec<Recor
         Some(_) => vec![file.pick(pick)?],
         None => file.blocks()?,
     };
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get().min(4));
     let mut out = Vec::with_capacity(blocks.len());
     for b in blocks {
-        let (design, derived) = file.derive(b)?;
+        let (design, derived) = file.derive(b, threads)?;
         let name = design
             .name
             .as_ref()

@@ -38,12 +38,21 @@ pub fn try_expand(input: TokenStream) -> Result<TokenStream, Vec<syn::Error>> {
 /// the braces of `design! { ... }`): the design and its derivation, or every
 /// error found (with spans into `input`).
 pub fn derive_tokens(input: TokenStream) -> Result<(Design, Derived), Vec<syn::Error>> {
+    derive_tokens_with(input, 1)
+}
+
+/// [`derive_tokens`] with the record's readable forms on up to `threads`
+/// threads ([`crate::derive::derive_with`]): the same laws and record.
+pub fn derive_tokens_with(
+    input: TokenStream,
+    threads: usize,
+) -> Result<(Design, Derived), Vec<syn::Error>> {
     let (design, errors) = crate::parse::parse_design(input);
     if !errors.is_empty() {
         return Err(errors);
     }
     let resolved = crate::validate::validate(&design)?;
-    let derived = crate::derive::derive(&design, &resolved)?;
+    let derived = crate::derive::derive_with(&design, &resolved, threads)?;
     Ok((design, derived))
 }
 

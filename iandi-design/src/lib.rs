@@ -17,4 +17,6 @@ pub mod parse;
 pub mod program;
 pub mod validate;
 
-pub use expand::{derive_text, derive_tokens, expand, expand_with_runtime, try_expand};
+pub use expand::{
+    derive_text, derive_tokens, derive_tokens_with, expand, expand_with_runtime, try_expand,
+};

@@ -173,6 +173,73 @@ impl Ctx {
         self.work
     }
 
+    /// Count `n` node constructions done elsewhere for this context (on a
+    /// copy whose results were brought back with [`Ctx::import_many`]), so
+    /// [`Ctx::work`] still measures all the work of a derivation.
+    pub fn add_work(&mut self, n: u64) {
+        self.work += n;
+    }
+
+    /// The nodes `roots` of `from` as nodes of this context, in order.
+    ///
+    /// `from` must be a copy ([`Clone`]) of this context made when it had
+    /// `shared` nodes: those are the same in both (the arena only grows), and
+    /// only `from`'s later nodes are copied, children first, without
+    /// recursion. Nodes are canonical whatever order they were made in, so a
+    /// copied node is the one this context would have built for the same
+    /// expression (an existing node is found, not duplicated).
+    pub fn import_many(&mut self, from: &Ctx, shared: usize, roots: &[Id]) -> Vec<Id> {
+        let mut map: FxMap<Id, Id> = FxMap::default();
+        let mut stack: Vec<(Id, bool)> = Vec::new();
+        let mut out = Vec::with_capacity(roots.len());
+        for &root in roots {
+            stack.push((root, false));
+            while let Some((n, children_done)) = stack.pop() {
+                if n.index() < shared || map.contains_key(&n) {
+                    continue;
+                }
+                if !children_done {
+                    stack.push((n, true));
+                    for c in from.children(n) {
+                        if c.index() >= shared && !map.contains_key(&c) {
+                            stack.push((c, false));
+                        }
+                    }
+                    continue;
+                }
+                let get = |c: Id| if c.index() < shared { c } else { map[&c] };
+                let node = match from.node(n) {
+                    Node::Num(x) => Node::Num(*x),
+                    Node::Sym(s) => Node::Sym(s.clone()),
+                    Node::Add { constant, terms } => Node::Add {
+                        constant: *constant,
+                        terms: terms.iter().map(|&(t, c)| (get(t), c)).collect(),
+                    },
+                    Node::Mul { coeff, factors } => Node::Mul {
+                        coeff: *coeff,
+                        factors: factors.iter().map(|&(b, e)| (get(b), e)).collect(),
+                    },
+                    Node::Pow { base, exp } => Node::Pow {
+                        base: get(*base),
+                        exp: get(*exp),
+                    },
+                    Node::Func { func, args } => Node::Func {
+                        func: *func,
+                        args: args.iter().map(|&a| get(a)).collect(),
+                    },
+                };
+                let id = self.intern(node);
+                map.insert(n, id);
+            }
+            out.push(if root.index() < shared {
+                root
+            } else {
+                map[&root]
+            });
+        }
+        out
+    }
+
     pub(crate) fn intern(&mut self, node: Node) -> Id {
         self.work += 1;
         if let Some(&id) = self.memo.get(&node) {

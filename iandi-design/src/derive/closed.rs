@@ -6,7 +6,7 @@
 //! is not expanded into a polynomial of `x` and `x*`). The emitter keeps the
 //! cheapest program; all compute the same closed loop up to rounding.
 
-use super::forms::{shortest, LetAtom};
+use super::forms::{shortest_memo, LetAtom};
 use super::stages::ControlLaws;
 use super::*;
 
@@ -35,7 +35,10 @@ impl Eng<'_> {
             .zip(control.u.iter().copied())
             .collect();
         let closed: Vec<Id> = w.iter().map(|&e| self.cx.subs(e, &u_pairs)).collect();
-        let plain: Vec<Id> = closed.iter().map(|&e| shortest(&mut self.cx, e)).collect();
+        let plain: Vec<Id> = closed
+            .iter()
+            .map(|&e| shortest_memo(&mut self.cx, &mut self.forms, e))
+            .collect();
         let mut forms = vec![
             as_written,
             UpdateForm {
@@ -49,7 +52,7 @@ impl Eng<'_> {
                 .iter()
                 .map(|&e| {
                     let e = self.cx.subs(e, &to_atom);
-                    shortest(&mut self.cx, e)
+                    shortest_memo(&mut self.cx, &mut self.forms, e)
                 })
                 .collect();
             let lets = atoms

@@ -243,11 +243,26 @@ struct Eng<'a> {
     integ: integrability::Integ,
     /// The `scaled(..)` β, its filter states and record lines.
     scaled: Option<scaling::ScaledBeta>,
+    /// The readable forms found so far (the record's, reused by the
+    /// closed-loop candidates).
+    forms: forms::FormMemo,
+    /// Threads the record's readable forms may use (1: this one only).
+    threads: usize,
     errors: Vec<syn::Error>,
 }
 
 pub fn derive(d: &Design, c: &Resolved) -> Result<Derived, Vec<syn::Error>> {
+    derive_with(d, c, 1)
+}
+
+/// [`derive`], letting the record's readable forms (most of a large design's
+/// derivation) use up to `threads` threads. The laws, the record and every
+/// text are the same for any `threads`; only the context's node numbering
+/// differs. `design!` derives on one thread (it runs inside rustc, beside
+/// cargo's other jobs); `iandi derive` uses the machine's cores.
+pub fn derive_with(d: &Design, c: &Resolved, threads: usize) -> Result<Derived, Vec<syn::Error>> {
     let mut e = Eng::new(d, c);
+    e.threads = threads.max(1);
     let r = e.run();
     match r {
         Some(derived) if e.errors.is_empty() => Ok(derived),
@@ -294,6 +309,8 @@ impl<'a> Eng<'a> {
             target_report: None,
             integ: Default::default(),
             scaled: None,
+            forms: Default::default(),
+            threads: 1,
             errors: Vec::new(),
         }
     }

@@ -2,7 +2,7 @@
 //! (the control law substituted, `let` entries kept as atoms), the manifold
 //! remainders, the entries of A, and the symbol table.
 
-use super::forms::{readable, shortest, LetAtom};
+use super::forms::{readable_all, shortest, LetAtom};
 use super::stages::{Beta, ControlLaws, Plant};
 use super::verdict::Structure;
 use super::*;
@@ -73,20 +73,29 @@ impl Eng<'_> {
             let what = "update law w = d/dt theta_hat (u as argument)";
             out.push(law(format!("w[{i}]"), what, *w));
         }
-        for (i, w) in l.w.iter().enumerate() {
-            let s = readable(&mut self.cx, *w, subs, atoms);
+        // The readable forms of w and ż, together (they can run in parallel).
+        let jobs: Vec<Id> = l.w.iter().chain(l.zdot).copied().collect();
+        let forms = readable_all(
+            &mut self.cx,
+            &mut self.forms,
+            &jobs,
+            subs,
+            atoms,
+            self.threads,
+        );
+        let (w_closed, zdot_closed) = forms.split_at(l.w.len());
+        for (i, s) in w_closed.iter().enumerate() {
             let what = "update law with the control law substituted";
-            out.push(law(format!("w_closed[{i}]"), what, s));
+            out.push(law(format!("w_closed[{i}]"), what, *s));
         }
         for (i, z) in l.zdot.iter().enumerate() {
             let s = shortest(&mut self.cx, *z);
             let what = "off-manifold dynamics dz/dt (theta = estimate - z)";
             out.push(law(format!("zdot[{i}]"), what, s));
         }
-        for (i, z) in l.zdot.iter().enumerate() {
-            let s = readable(&mut self.cx, *z, subs, atoms);
+        for (i, s) in zdot_closed.iter().enumerate() {
             let what = "off-manifold dynamics with the control law substituted";
-            out.push(law(format!("zdot_closed[{i}]"), what, s));
+            out.push(law(format!("zdot_closed[{i}]"), what, *s));
         }
         for (name, v) in entries(l.manifolds) {
             let s = self.cx.simplify(v);
