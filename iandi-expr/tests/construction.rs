@@ -245,3 +245,35 @@ fn same_calls_give_identical_output() {
     };
     assert_eq!(run(), run());
 }
+
+#[test]
+fn nodes_made_on_a_copy_import_as_the_nodes_this_context_would_make() {
+    let mut cx = Ctx::new();
+    let shared_expr = cx.parse("sin(x)*y + 3").unwrap();
+    let shared = cx.len();
+    let mut copy = cx.clone();
+    // On the copy: new nodes built in one order ...
+    let a = copy.parse("(sin(x)*y + 3)^2 + z*cos(y) - w/7").unwrap();
+    let b = copy.parse("abs(z - 1) + sin(x)*y").unwrap();
+    let a_exp = copy.expand(a);
+    // ... and meanwhile on the original, other nodes (ids diverge).
+    let other = cx.parse("q*r + exp(z)").unwrap();
+    let before = cx.len();
+    let got = cx.import_many(&copy, shared, &[a, shared_expr, b, a_exp, a]);
+    assert_eq!(got[1], shared_expr, "a shared node keeps its id");
+    assert_eq!(got[0], got[4], "a root imported twice is one node");
+    for (&mine, &theirs) in got.iter().zip(&[a, shared_expr, b, a_exp, a]) {
+        assert_eq!(cx.to_text(mine), copy.to_text(theirs));
+    }
+    // The imported nodes are the ones this context builds for the same text
+    // (found, not made again).
+    assert!(cx.len() > before);
+    assert_eq!(
+        cx.parse("(sin(x)*y + 3)^2 + z*cos(y) - w/7").unwrap(),
+        got[0]
+    );
+    assert_eq!(cx.parse("abs(z - 1) + sin(x)*y").unwrap(), got[2]);
+    let e = cx.expand(got[0]);
+    assert_eq!(e, got[3], "expanding here gives the node expanded there");
+    assert_ne!(cx.to_text(other), "");
+}
