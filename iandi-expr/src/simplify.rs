@@ -206,6 +206,10 @@ impl Ctx {
             }
         };
         self.expand_memo.insert(e, r);
+        // Expansion is idempotent (the proptests check it): an expanded form
+        // asked again (trig_simplify expands what `shortest` expanded) is
+        // found, not walked again.
+        self.expand_memo.entry(r).or_insert(r);
         r
     }
 

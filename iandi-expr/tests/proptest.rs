@@ -316,6 +316,22 @@ proptest! {
             let _ = cx.to_latex(g);
         }
     }
+
+    /// `expand` records its result as its own expansion (so an expanded form
+    /// asked again is not walked again): that is only right if expanding
+    /// twice gives what expanding once gives. Checked in a fresh context,
+    /// where the second expansion is computed, not looked up.
+    #[test]
+    fn expanding_an_expanded_form_changes_nothing(e in arb_expr()) {
+        let mut cx = Ctx::new();
+        let Some(f) = build(&mut cx, &e) else { return Ok(()) };
+        let once = cx.expand(f);
+        let text = cx.to_text(once);
+        let mut fresh = Ctx::new();
+        let g = fresh.parse(&text).expect("printed text parses");
+        let twice = fresh.expand(g);
+        prop_assert_eq!(fresh.to_text(twice), text);
+    }
 }
 
 /// A fixed-seed generator for the compile test (deterministic, no proptest).
