@@ -267,8 +267,14 @@ const LANE_CHUNK: usize = 16;
 /// A [`sweep`] whose runs are all `solve(&sys, t0, x0, t1, method, |_, _| {})` on a
 /// 5(4) pair ([`Dopri5`](crate::Dopri5), [`Tsit5`](crate::Tsit5)), run two at a time on
 /// each thread with their stages interleaved: the same results bit for bit as
-/// [`sweep`] with that closure, in less time (one step is a dependency chain that
-/// leaves most of a core idle; two runs side by side overlap their chains).
+/// [`sweep`] with that closure.
+///
+/// The idea is that one step is a dependency chain, so two runs side by side
+/// could overlap their chains. Measured on the wing-rock sweep (BENCHMARKS.md,
+/// section 5) it is **not faster** than [`sweep`] over [`solve`](crate::solve):
+/// the same instructions per run and times within the run-to-run spread (a
+/// lone run already keeps the core busy, above two instructions per cycle).
+/// Use [`sweep`] unless a measurement on your machine says otherwise.
 ///
 /// `setup(index, rng)` draws run `index`'s system and initial state from
 /// [`Rng::for_run`]`(seed, index)`; `finish(index, &sys, &solution)` makes its metrics.
