@@ -2,11 +2,14 @@
 //! arithmetic and method calls (see the [module docs](super) for the forms).
 
 use super::balance::latency;
+use super::cost::{CostFunction, Latency};
 use super::program::{IrExpr, Program};
 use crate::node::{Cmp, Func};
 use crate::num::Num;
 use proc_macro2::{Ident, Span, TokenStream};
 use quote::quote;
+use std::cell::RefCell;
+use std::collections::HashMap;
 use std::str::FromStr;
 
 /// Emitted Rust: the `let` bindings and one expression per output.
@@ -69,6 +72,7 @@ fn lower_with(p: &Program, sym: &dyn Fn(&str) -> TokenStream, fma: Option<&Token
         sym,
         fma,
         depth: Vec::new(),
+        lat: RefCell::new(HashMap::new()),
     };
     let bindings = p
         .assigns
@@ -77,7 +81,7 @@ fn lower_with(p: &Program, sym: &dyn Fn(&str) -> TokenStream, fma: Option<&Token
             let name = tmp_ident(*k);
             let t = lw.top(v);
             if lw.fma.is_some() {
-                let d = latency(v, &lw.depth);
+                let d = lw.latency(v);
                 if lw.depth.len() < k + 1 {
                     lw.depth.resize(k + 1, 0);
                 }
@@ -96,6 +100,13 @@ struct Lower<'a> {
     sym: &'a dyn Fn(&str) -> TokenStream,
     fma: Option<&'a TokenStream>,
     depth: Vec<u32>,
+    /// The latency of each non-leaf node of the program asked so far, by
+    /// address: the program is borrowed for the whole lowering, so addresses
+    /// are stable, and a node's latency reads only the bindings before the
+    /// one it belongs to, which are final by then. Without it, every nested
+    /// two-term sum recomputed its whole subtree's latency (quadratic in the
+    /// depth of a Horner chain).
+    lat: RefCell<HashMap<*const IrExpr, u32>>,
 }
 
 fn tmp_ident(k: usize) -> Ident {
@@ -161,6 +172,21 @@ fn atomic(e: &IrExpr) -> bool {
 }
 
 impl Lower<'_> {
+    /// [`latency`] of `e` under the bindings lowered so far, memoised.
+    fn latency(&self, e: &IrExpr) -> u32 {
+        if matches!(e, IrExpr::Lit(_) | IrExpr::Sym(_) | IrExpr::Tmp(_)) {
+            return Latency { depth: &self.depth }.cost(e, &[]);
+        }
+        let key = e as *const IrExpr;
+        if let Some(&l) = self.lat.borrow().get(&key) {
+            return l;
+        }
+        let kids: Vec<u32> = e.children().into_iter().map(|c| self.latency(c)).collect();
+        let l = Latency { depth: &self.depth }.cost(e, &kids);
+        self.lat.borrow_mut().insert(key, l);
+        l
+    }
+
     /// Tokens for an operand position: parenthesised unless atomic.
     fn operand(&self, e: &IrExpr) -> TokenStream {
         let t = self.top(e);
@@ -228,7 +254,7 @@ impl Lower<'_> {
     /// exact, so each is `±a·b ± c` with one rounding).
     fn fused(&self, parts: &[(bool, IrExpr)]) -> Option<TokenStream> {
         let fma = self.fma?;
-        let f = fma_split(parts, &self.depth)?;
+        let f = split_by(parts, &mut |e| self.latency(e))?;
         // call arguments need no parentheses; a negated one does
         let a = if f.neg_product {
             let a = self.operand(f.a);
@@ -385,6 +411,14 @@ pub struct FmaSplit<'e> {
 /// readiness of the bindings given by `depth` ([`binding_latency`] of each
 /// binding, in order).
 pub fn fma_split<'e>(parts: &'e [(bool, IrExpr)], depth: &[u32]) -> Option<FmaSplit<'e>> {
+    split_by(parts, &mut |e| latency(e, depth))
+}
+
+/// [`fma_split`] with the readiness of an operand given by `latency`.
+fn split_by<'e>(
+    parts: &'e [(bool, IrExpr)],
+    latency: &mut dyn FnMut(&IrExpr) -> u32,
+) -> Option<FmaSplit<'e>> {
     let [(n0, p0), (n1, p1)] = parts else {
         return None;
     };
@@ -394,9 +428,7 @@ pub fn fma_split<'e>(parts: &'e [(bool, IrExpr)], depth: &[u32]) -> Option<FmaSp
     for (i, p) in candidates {
         let Some((a, b)) = factors(p) else { continue };
         let other = if i == 0 { p1 } else { p0 };
-        let ready = latency(a, depth)
-            .max(latency(b, depth))
-            .max(latency(other, depth));
+        let ready = latency(a).max(latency(b)).max(latency(other));
         // strictly earlier wins; on a tie the second term (fused first)
         if best.as_ref().is_none_or(|(r, ..)| ready < *r) {
             best = Some((ready, i, a, b));
