@@ -2,7 +2,7 @@
 //! per expression, quotients shared across the program, then the evaluation
 //! order of [`super::balance`].
 
-use super::balance::{balance_all, latency};
+use super::balance::{balance_all, balance_with_latency};
 use super::program::{IrExpr, Program};
 use super::rewrite::rewrite;
 use std::collections::HashMap;
@@ -18,11 +18,11 @@ pub fn optimize(p: &Program) -> Program {
     let mut depth: Vec<u32> = Vec::with_capacity(shared.assigns.len());
     let mut assigns = Vec::with_capacity(shared.assigns.len());
     for (k, v) in shared.assigns {
-        let v = balance_all(v, &depth);
+        let (v, l) = balance_with_latency(v, &depth);
         if depth.len() < k + 1 {
             depth.resize(k + 1, 0);
         }
-        depth[k] = latency(&v, &depth);
+        depth[k] = l;
         assigns.push((k, v));
     }
     let outputs = shared
