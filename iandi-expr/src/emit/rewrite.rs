@@ -16,9 +16,9 @@ use crate::num::Num;
 /// Rules 1–3, bottom up.
 pub(super) fn rewrite(e: &IrExpr) -> IrExpr {
     let mut pool = Pool::default();
-    let id = pool.from_ir(e);
+    let id = pool.add_ir(e);
     let r = pool.rewrite(id);
-    pool.to_ir(r)
+    pool.tree(r)
 }
 
 /// A hash-consed expression node: [`IrExpr`] with operands as [`Pool`] ids.
@@ -63,34 +63,34 @@ impl Pool {
         &self.nodes[id as usize]
     }
 
-    fn from_ir(&mut self, e: &IrExpr) -> u32 {
+    fn add_ir(&mut self, e: &IrExpr) -> u32 {
         let n = match e {
             IrExpr::Lit(v) => N::Lit(*v),
             IrExpr::Sym(s) => N::Sym(s.clone()),
             IrExpr::Tmp(k) => N::Tmp(*k),
-            IrExpr::Neg(a) => N::Neg(self.from_ir(a)),
-            IrExpr::Sum(parts) => N::Sum(parts.iter().map(|(n, p)| (*n, self.from_ir(p))).collect()),
+            IrExpr::Neg(a) => N::Neg(self.add_ir(a)),
+            IrExpr::Sum(parts) => N::Sum(parts.iter().map(|(n, p)| (*n, self.add_ir(p))).collect()),
             IrExpr::Prod(n, d) => N::Prod(
-                n.iter().map(|x| self.from_ir(x)).collect(),
-                d.iter().map(|x| self.from_ir(x)).collect(),
+                n.iter().map(|x| self.add_ir(x)).collect(),
+                d.iter().map(|x| self.add_ir(x)).collect(),
             ),
-            IrExpr::Powi(b, k) => N::Powi(self.from_ir(b), *k),
-            IrExpr::Sqrt(b) => N::Sqrt(self.from_ir(b)),
-            IrExpr::Powf(b, x) => N::Powf(self.from_ir(b), self.from_ir(x)),
-            IrExpr::Call(f, a) => N::Call(*f, a.iter().map(|x| self.from_ir(x)).collect()),
+            IrExpr::Powi(b, k) => N::Powi(self.add_ir(b), *k),
+            IrExpr::Sqrt(b) => N::Sqrt(self.add_ir(b)),
+            IrExpr::Powf(b, x) => N::Powf(self.add_ir(b), self.add_ir(x)),
+            IrExpr::Call(f, a) => N::Call(*f, a.iter().map(|x| self.add_ir(x)).collect()),
         };
         self.intern(n)
     }
 
-    fn to_ir(&self, id: u32) -> IrExpr {
-        let b = |x: u32| Box::new(self.to_ir(x));
-        let v = |xs: &[u32]| xs.iter().map(|&x| self.to_ir(x)).collect::<Vec<_>>();
+    fn tree(&self, id: u32) -> IrExpr {
+        let b = |x: u32| Box::new(self.tree(x));
+        let v = |xs: &[u32]| xs.iter().map(|&x| self.tree(x)).collect::<Vec<_>>();
         match self.node(id) {
             N::Lit(v) => IrExpr::Lit(*v),
             N::Sym(s) => IrExpr::Sym(s.clone()),
             N::Tmp(k) => IrExpr::Tmp(*k),
             N::Neg(a) => IrExpr::Neg(b(*a)),
-            N::Sum(parts) => IrExpr::Sum(parts.iter().map(|&(n, p)| (n, self.to_ir(p))).collect()),
+            N::Sum(parts) => IrExpr::Sum(parts.iter().map(|&(n, p)| (n, self.tree(p))).collect()),
             N::Prod(n, d) => IrExpr::Prod(v(n), v(d)),
             N::Powi(x, k) => IrExpr::Powi(b(*x), *k),
             N::Sqrt(x) => IrExpr::Sqrt(b(*x)),
@@ -130,7 +130,10 @@ impl Pool {
                 self.intern(N::Neg(a))
             }
             N::Sum(parts) => {
-                let parts = parts.into_iter().map(|(n, p)| (n, self.rewrite(p))).collect();
+                let parts = parts
+                    .into_iter()
+                    .map(|(n, p)| (n, self.rewrite(p)))
+                    .collect();
                 self.sum(parts)
             }
             N::Prod(n, d) => {
@@ -193,7 +196,7 @@ impl Pool {
         Some((lits, fs))
     }
 
-    fn from_monomial(&mut self, lits: Vec<u32>, fs: Vec<(u32, i32)>) -> u32 {
+    fn build_monomial(&mut self, lits: Vec<u32>, fs: Vec<(u32, i32)>) -> u32 {
         let mut n = lits;
         for (b, k) in fs {
             if k == 1 {
@@ -230,13 +233,13 @@ impl Pool {
                             f.1 -= least;
                         }
                     }
-                    inner.push((neg, self.from_monomial(lits, fs)));
+                    inner.push((neg, self.build_monomial(lits, fs)));
                 }
                 _ => rest.push((neg, p)),
             }
         }
         let inner = self.factor_sum(inner);
-        let factor = self.from_monomial(vec![], vec![(base, least)]);
+        let factor = self.build_monomial(vec![], vec![(base, least)]);
         let term = self.prod(vec![factor, inner], vec![]);
         rest.insert(at.unwrap_or(0), (false, term));
         if rest.len() == 1 {
