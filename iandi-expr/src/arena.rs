@@ -99,6 +99,9 @@ pub struct Ctx {
     /// pairs recur across the sums it expands).
     pub(crate) mul2_memo: FxMap<(Id, Id), Id>,
     pub(crate) fresh_counter: u64,
+    /// The LaTeX of each symbol's name ([`crate::latex_name`]), made once when
+    /// the symbol is interned: a law's LaTeX names its symbols at every leaf.
+    pub(crate) sym_latex: FxMap<Id, Box<str>>,
     /// Node constructions requested (see [`Ctx::work`]).
     work: u64,
 }
@@ -247,6 +250,10 @@ impl Ctx {
         }
         let id = Id(self.nodes.len() as u32);
         let meta = self.compute_meta(&node, id);
+        if let Node::Sym(name) = &node {
+            self.sym_latex
+                .insert(id, crate::latex::latex_name(name).into_boxed_str());
+        }
         self.nodes.push(node.clone());
         self.meta.push(meta);
         self.memo.insert(node, id);

@@ -94,6 +94,26 @@ pub fn latex_name(name: &str) -> String {
     base_of(name)
 }
 
+/// The precedence of a number's LaTeX (as [`num_latex`] gives it).
+fn num_prec(n: Num) -> Prec {
+    match n {
+        Num::Rat(r) => {
+            if r.is_negative() {
+                Prec::Neg
+            } else {
+                Prec::Atom
+            }
+        }
+        Num::Float(f) => {
+            if f < 0.0 {
+                Prec::Neg
+            } else {
+                Prec::Atom
+            }
+        }
+    }
+}
+
 fn num_latex(n: Num) -> (String, Prec) {
     match n {
         Num::Rat(r) if r.is_integer() => (
@@ -126,109 +146,150 @@ fn num_latex(n: Num) -> (String, Prec) {
 
 impl Ctx {
     /// LaTeX for `e` (math mode, without delimiters).
+    ///
+    /// Written into one buffer, children in place (a law's LaTeX is as long
+    /// as its tree, and building each level's string from its children's
+    /// copied the text once per level).
     pub fn to_latex(&self, e: Id) -> String {
-        self.latex(e).0
+        let mut out = String::new();
+        self.write_latex(e, &mut out);
+        out
     }
 
-    fn lwrap(&self, e: Id, min: Prec) -> String {
-        let (s, p) = self.latex(e);
-        if p < min {
-            format!("\\left({s}\\right)")
-        } else {
-            s
+    /// The precedence of `e`'s LaTeX, from its node alone.
+    fn latex_prec(&self, e: Id) -> Prec {
+        match self.node(e) {
+            Node::Num(n) => num_prec(*n),
+            Node::Sym(_) | Node::Func { .. } => Prec::Atom,
+            Node::Add { .. } => Prec::Sum,
+            Node::Mul { coeff, factors } => {
+                if coeff.is_negative() {
+                    Prec::Neg
+                } else if factors.len() == 1 && coeff.is_one() {
+                    Prec::Power
+                } else {
+                    Prec::Product
+                }
+            }
+            Node::Pow { .. } => Prec::Power,
         }
     }
 
-    fn latex(&self, e: Id) -> (String, Prec) {
+    fn write_lwrap(&self, e: Id, min: Prec, out: &mut String) {
+        if self.latex_prec(e) < min {
+            out.push_str("\\left(");
+            self.write_latex(e, out);
+            out.push_str("\\right)");
+        } else {
+            self.write_latex(e, out);
+        }
+    }
+
+    /// `name\left(a, b\right)`.
+    fn write_call(&self, name: &str, args: &[Id], out: &mut String) {
+        out.push_str(name);
+        out.push_str("\\left(");
+        for (i, &a) in args.iter().enumerate() {
+            if i > 0 {
+                out.push_str(", ");
+            }
+            self.write_latex(a, out);
+        }
+        out.push_str("\\right)");
+    }
+
+    fn write_latex(&self, e: Id, out: &mut String) {
         match self.node(e) {
-            Node::Num(n) => num_latex(*n),
-            Node::Sym(s) => (latex_name(s), Prec::Atom),
+            Node::Num(n) => out.push_str(&num_latex(*n).0),
+            Node::Sym(s) => match self.sym_latex.get(&e) {
+                Some(name) => out.push_str(name),
+                None => out.push_str(&latex_name(s)),
+            },
             Node::Add { constant, terms } => {
-                let mut out = String::new();
-                for &(t, c) in terms {
+                for (i, &(t, c)) in terms.iter().enumerate() {
                     let neg = c.is_negative();
-                    let body = self.product_latex(c.abs(), &self.factors_of(t));
-                    if out.is_empty() {
+                    if i == 0 {
                         if neg {
                             out.push('-');
                         }
                     } else {
                         out.push_str(if neg { " - " } else { " + " });
                     }
-                    out.push_str(&body);
+                    self.write_product(c.abs(), &self.factors_of(t), out);
                 }
                 if !constant.is_zero() {
                     let (s, _) = num_latex(constant.abs());
                     out.push_str(if constant.is_negative() { " - " } else { " + " });
                     out.push_str(&s);
                 }
-                (out, Prec::Sum)
             }
             Node::Mul { coeff, factors } => {
-                let body = self.product_latex(coeff.abs(), factors);
                 if coeff.is_negative() {
-                    (format!("-{body}"), Prec::Neg)
-                } else {
-                    let p = if factors.len() == 1 && coeff.is_one() {
-                        Prec::Power
-                    } else {
-                        Prec::Product
-                    };
-                    (body, p)
+                    out.push('-');
                 }
+                self.write_product(coeff.abs(), factors, out);
             }
-            Node::Pow { base, exp } => (
-                format!(
-                    "{}^{{{}}}",
-                    self.lwrap(*base, Prec::Atom),
-                    self.latex(*exp).0
-                ),
-                Prec::Power,
-            ),
+            Node::Pow { base, exp } => {
+                self.write_lwrap(*base, Prec::Atom, out);
+                out.push_str("^{");
+                self.write_latex(*exp, out);
+                out.push('}');
+            }
             Node::Func { func, args } => {
-                let a: Vec<String> = args.iter().map(|&x| self.latex(x).0).collect();
-                let paren =
-                    |name: &str, a: &[String]| format!("{name}\\left({}\\right)", a.join(", "));
-                let s = match func {
-                    Func::Abs => format!("\\left|{}\\right|", a[0]),
-                    Func::Sign => paren("\\operatorname{sign}", &a),
-                    Func::Sqrt => format!("\\sqrt{{{}}}", a[0]),
-                    Func::Exp => format!("e^{{{}}}", a[0]),
-                    Func::Ln => paren("\\ln", &a),
-                    Func::Sin => paren("\\sin", &a),
-                    Func::Cos => paren("\\cos", &a),
-                    Func::Tan => paren("\\tan", &a),
-                    Func::Atan => paren("\\arctan", &a),
-                    Func::Atan2 => paren("\\operatorname{atan2}", &a),
-                    Func::Asin => paren("\\arcsin", &a),
-                    Func::Acos => paren("\\arccos", &a),
-                    Func::Tanh => paren("\\tanh", &a),
-                    Func::Min => paren("\\min", &a),
-                    Func::Max => paren("\\max", &a),
-                    Func::Sat => paren("\\operatorname{sat}", &a),
+                let one = |pre: &str, post: &str, out: &mut String| {
+                    out.push_str(pre);
+                    self.write_latex(args[0], out);
+                    out.push_str(post);
+                };
+                match func {
+                    Func::Abs => one("\\left|", "\\right|", out),
+                    Func::Sign => self.write_call("\\operatorname{sign}", args, out),
+                    Func::Sqrt => one("\\sqrt{", "}", out),
+                    Func::Exp => one("e^{", "}", out),
+                    Func::Ln => self.write_call("\\ln", args, out),
+                    Func::Sin => self.write_call("\\sin", args, out),
+                    Func::Cos => self.write_call("\\cos", args, out),
+                    Func::Tan => self.write_call("\\tan", args, out),
+                    Func::Atan => self.write_call("\\arctan", args, out),
+                    Func::Atan2 => self.write_call("\\operatorname{atan2}", args, out),
+                    Func::Asin => self.write_call("\\arcsin", args, out),
+                    Func::Acos => self.write_call("\\arccos", args, out),
+                    Func::Tanh => self.write_call("\\tanh", args, out),
+                    Func::Min => self.write_call("\\min", args, out),
+                    Func::Max => self.write_call("\\max", args, out),
+                    Func::Sat => self.write_call("\\operatorname{sat}", args, out),
                     Func::Ite(c) => {
                         let op = match c.symbol() {
                             "<=" => "\\le",
                             ">=" => "\\ge",
                             s => s,
                         };
-                        format!(
-                            "\\begin{{cases}} {} & {} {} {} \\\\ {} & \\text{{otherwise}} \\end{{cases}}",
-                            a[2], a[0], op, a[1], a[3]
-                        )
+                        out.push_str("\\begin{cases} ");
+                        self.write_latex(args[2], out);
+                        out.push_str(" & ");
+                        self.write_latex(args[0], out);
+                        out.push(' ');
+                        out.push_str(op);
+                        out.push(' ');
+                        self.write_latex(args[1], out);
+                        out.push_str(" \\\\ ");
+                        self.write_latex(args[3], out);
+                        out.push_str(" & \\text{otherwise} \\end{cases}");
                     }
-                };
-                (s, Prec::Atom)
+                }
             }
         }
     }
 
-    fn power_latex(&self, b: Id, e: Rational) -> String {
+    fn write_power(&self, b: Id, e: Rational, out: &mut String) {
         if e.is_one() {
-            return self.lwrap(b, Prec::Product);
+            return self.write_lwrap(b, Prec::Product, out);
         }
         if e == Rational::HALF {
-            return format!("\\sqrt{{{}}}", self.latex(b).0);
+            out.push_str("\\sqrt{");
+            self.write_latex(b, out);
+            out.push('}');
+            return;
         }
         let ex = if e.is_integer() {
             e.to_string()
@@ -247,62 +308,83 @@ impl Ctx {
                     Func::Tan => "\\tan",
                     _ => "\\tanh",
                 };
-                return format!("{name}^{{{ex}}}\\left({}\\right)", self.latex(args[0]).0);
+                out.push_str(name);
+                out.push_str("^{");
+                out.push_str(&ex);
+                out.push_str("}\\left(");
+                self.write_latex(args[0], out);
+                out.push_str("\\right)");
+                return;
             }
         }
-        format!("{}^{{{ex}}}", self.lwrap(b, Prec::Atom))
+        self.write_lwrap(b, Prec::Atom, out);
+        out.push_str("^{");
+        out.push_str(&ex);
+        out.push('}');
     }
 
-    fn product_latex(&self, coeff: Num, factors: &[(Id, Rational)]) -> String {
-        let mut num: Vec<String> = Vec::new();
-        let mut den: Vec<String> = Vec::new();
-        match coeff {
-            Num::Rat(r) => {
-                if r.numer() != 1 {
-                    num.push(r.numer().to_string());
-                }
-                if r.denom() != 1 {
-                    den.push(r.denom().to_string());
-                }
+    /// The factors of a product, each written in place and joined by a space,
+    /// or by `\cdot` between a digit and a digit.
+    fn write_joined(&self, coeff: Option<String>, factors: &[(Id, Rational)], out: &mut String) {
+        let mut first = true;
+        let mut push = |out: &mut String, write: &dyn Fn(&mut String)| {
+            if first {
+                first = false;
+                write(out);
+                return;
             }
-            Num::Float(f) => {
-                if f != 1.0 {
-                    num.push(num_latex(Num::float(f)).0);
-                }
-            }
+            let prev_num = out.chars().last().is_some_and(|c| c.is_ascii_digit());
+            let at = out.len();
+            write(out);
+            let next_num = out[at..].chars().next().is_some_and(|c| c.is_ascii_digit());
+            out.insert_str(
+                at,
+                if prev_num && next_num {
+                    " \\cdot "
+                } else {
+                    " "
+                },
+            );
+        };
+        if let Some(c) = coeff {
+            push(out, &|o: &mut String| o.push_str(&c));
         }
         for &(b, e) in factors {
-            if e.is_negative() {
-                den.push(self.power_latex(b, e.neg()));
-            } else {
-                num.push(self.power_latex(b, e));
-            }
+            push(out, &|o: &mut String| self.write_power(b, e, o));
         }
-        let join = |v: &[String]| {
-            let mut s = String::new();
-            for (i, x) in v.iter().enumerate() {
-                if i > 0 {
-                    let prev_num = v[i - 1].chars().last().is_some_and(|c| c.is_ascii_digit());
-                    let next_num = x.chars().next().is_some_and(|c| c.is_ascii_digit());
-                    s.push_str(if prev_num && next_num {
-                        " \\cdot "
-                    } else {
-                        " "
-                    });
-                }
-                s.push_str(x);
-            }
-            s
+    }
+
+    fn write_product(&self, coeff: Num, factors: &[(Id, Rational)], out: &mut String) {
+        let (num_c, den_c) = match coeff {
+            Num::Rat(r) => (
+                (r.numer() != 1).then(|| r.numer().to_string()),
+                (r.denom() != 1).then(|| r.denom().to_string()),
+            ),
+            Num::Float(f) => ((f != 1.0).then(|| num_latex(Num::float(f)).0), None),
         };
-        let n = if num.is_empty() {
-            "1".to_string()
+        let num: Vec<(Id, Rational)> = factors
+            .iter()
+            .filter(|(_, e)| !e.is_negative())
+            .copied()
+            .collect();
+        let den: Vec<(Id, Rational)> = factors
+            .iter()
+            .filter(|(_, e)| e.is_negative())
+            .map(|&(b, e)| (b, e.neg()))
+            .collect();
+        let fraction = den_c.is_some() || !den.is_empty();
+        if fraction {
+            out.push_str("\\frac{");
+        }
+        if num_c.is_none() && num.is_empty() {
+            out.push('1');
         } else {
-            join(&num)
-        };
-        if den.is_empty() {
-            n
-        } else {
-            format!("\\frac{{{n}}}{{{}}}", join(&den))
+            self.write_joined(num_c, &num, out);
+        }
+        if fraction {
+            out.push_str("}{");
+            self.write_joined(den_c, &den, out);
+            out.push('}');
         }
     }
 }
