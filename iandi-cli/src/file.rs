@@ -108,8 +108,9 @@ impl SourceFile {
 
     /// Derives one block: the design and its derivation, or every error
     /// rendered against the file. `threads` > 1 lets the record's readable
-    /// forms run in parallel (the same record; the context's node numbering
-    /// differs, so the simulating commands derive on one thread).
+    /// forms run in parallel: the same record, but a context with other node
+    /// numbers. The simulating commands pass 1, so the closed loop they run is
+    /// built from the very context `design!` builds.
     pub fn derive(&self, block: Block, threads: usize) -> Result<(Design, Derived), CliError> {
         iandi_design::derive_tokens_with(block.tokens, threads)
             .map_err(|errs| CliError::Usage(self.render(&errors_of(&errs, ""))))

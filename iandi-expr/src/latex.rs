@@ -334,17 +334,14 @@ impl Ctx {
                 return;
             }
             let prev_num = out.chars().last().is_some_and(|c| c.is_ascii_digit());
+            out.push(' ');
             let at = out.len();
             write(out);
-            let next_num = out[at..].chars().next().is_some_and(|c| c.is_ascii_digit());
-            out.insert_str(
-                at,
-                if prev_num && next_num {
-                    " \\cdot "
-                } else {
-                    " "
-                },
-            );
+            // Between two numbers the space becomes ` \\cdot ` (rare: the
+            // common path moves nothing already written).
+            if prev_num && out[at..].starts_with(|c: char| c.is_ascii_digit()) {
+                out.insert_str(at, "\\cdot ");
+            }
         };
         if let Some(c) = coeff {
             push(out, &|o: &mut String| o.push_str(&c));

@@ -68,6 +68,18 @@ fn example1_latex() {
     assert_eq!(cx.to_latex(e), "-\\gamma \\left|x_{1}\\right| x_{2}^{2}");
 }
 
+#[test]
+fn latex_products_put_a_cdot_between_two_numbers_only() {
+    let mut cx = Ctx::new();
+    let e = cx.parse("3*2^x*y").unwrap();
+    let t = cx.to_latex(e);
+    assert!(t.contains("3 \\cdot 2^{x}"), "{t}");
+    assert!(!t.contains("\\cdot y") && t.ends_with(" y"), "{t}");
+    // `2^{x}` ends in a brace, so a space (not `\\cdot`) before `7`.
+    let e = cx.parse("3*2^x/(5*7^y)").unwrap();
+    assert_eq!(cx.to_latex(e), "\\frac{3 \\cdot 2^{x} 7^{-y}}{5}");
+}
+
 fn sym_tokens(name: &str) -> TokenStream {
     let i = Ident::new(name, Span::call_site());
     quote!(#i)
