@@ -72,13 +72,19 @@ pub(crate) type FxMap<K, V> = HashMap<K, V, BuildHasherDefault<FxHasher>>;
 /// A hash set with [`FxHasher`].
 pub(crate) type FxSet<K> = HashSet<K, BuildHasherDefault<FxHasher>>;
 
+/// [`Meta::min_sym`] of a node that holds no symbol.
+pub(crate) const NO_SYM: u32 = u32::MAX;
+
 /// Cached facts about a node, computed once when it is interned.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Meta {
-    /// The alphabetically smallest symbol in the node (its "main symbol").
-    pub min_sym: Option<Id>,
+    /// The alphabetically smallest symbol in the node (its "main symbol"),
+    /// as its slot in [`Ctx::sym_rank`] ([`NO_SYM`] for a node without one).
+    pub min_sym: u32,
     /// Bloom mask of the symbols in the node (bit `sym.index() % 64`).
     pub mask: u64,
+    /// The node's size written out as a tree ([`Ctx::tree_size`]).
+    pub tree_size: u64,
 }
 
 /// The expression context: an arena of hash-consed nodes plus memo tables for
@@ -102,6 +108,14 @@ pub struct Ctx {
     /// The LaTeX of each symbol's name ([`crate::latex_name`]), made once when
     /// the symbol is interned: a law's LaTeX names its symbols at every leaf.
     pub(crate) sym_latex: FxMap<Id, Box<str>>,
+    /// Each symbol's place in the alphabetical order of all symbols so far,
+    /// by slot (the order symbols were interned in): [`Ctx::cmp_base`]
+    /// compares main symbols as these integers instead of as strings. A new
+    /// symbol moves the ranks after its place up by one, which keeps the
+    /// relative order of all the others.
+    sym_rank: Vec<u32>,
+    /// The symbols' nodes in alphabetical order.
+    syms_sorted: Vec<Id>,
     /// Node constructions requested (see [`Ctx::work`]).
     work: u64,
 }
@@ -250,39 +264,37 @@ impl Ctx {
         }
         let id = Id(self.nodes.len() as u32);
         let meta = self.compute_meta(&node, id);
+        self.nodes.push(node.clone());
+        self.meta.push(meta);
         if let Node::Sym(name) = &node {
             self.sym_latex
                 .insert(id, crate::latex::latex_name(name).into_boxed_str());
+            self.rank_new_symbol(id, meta.min_sym);
         }
-        self.nodes.push(node.clone());
-        self.meta.push(meta);
         self.memo.insert(node, id);
         id
     }
 
     fn compute_meta(&self, node: &Node, id: Id) -> Meta {
         let mut m = Meta {
-            min_sym: None,
+            min_sym: NO_SYM,
             mask: 0,
+            tree_size: 1,
         };
         let absorb = |c: Id, m: &mut Meta| {
             let cm = self.meta[c.index()];
             m.mask |= cm.mask;
-            m.min_sym = match (m.min_sym, cm.min_sym) {
-                (None, x) | (x, None) => x,
-                (Some(a), Some(b)) => {
-                    if self.sym_str(b) < self.sym_str(a) {
-                        Some(b)
-                    } else {
-                        Some(a)
-                    }
-                }
-            };
+            m.tree_size = m.tree_size.saturating_add(cm.tree_size);
+            if cm.min_sym != NO_SYM
+                && (m.min_sym == NO_SYM || self.sym_key(cm.min_sym) < self.sym_key(m.min_sym))
+            {
+                m.min_sym = cm.min_sym;
+            }
         };
         match node {
             Node::Num(_) => {}
             Node::Sym(_) => {
-                m.min_sym = Some(id);
+                m.min_sym = self.sym_rank.len() as u32;
                 m.mask = 1u64 << (id.0 % 64);
             }
             Node::Add { terms, .. } => terms.iter().for_each(|&(t, _)| absorb(t, &mut m)),
@@ -296,8 +308,30 @@ impl Ctx {
         m
     }
 
-    fn sym_str(&self, id: Id) -> &str {
-        self.symbol_name(id).unwrap_or("")
+    /// The order key of a main symbol slot: 0 for none (a node without a
+    /// symbol sorts first), else one more than the symbol's alphabetical rank.
+    #[inline]
+    fn sym_key(&self, slot: u32) -> u32 {
+        if slot == NO_SYM {
+            0
+        } else {
+            self.sym_rank[slot as usize] + 1
+        }
+    }
+
+    /// Give the symbol just interned (`id`, in `slot`) its alphabetical rank,
+    /// and move the ranks of the symbols after it up by one.
+    fn rank_new_symbol(&mut self, id: Id, slot: u32) {
+        debug_assert_eq!(slot as usize, self.sym_rank.len());
+        let name = self.symbol_name(id).unwrap_or("");
+        let at = self
+            .syms_sorted
+            .partition_point(|&s| self.symbol_name(s).unwrap_or("") < name);
+        self.syms_sorted.insert(at, id);
+        self.sym_rank.push(0);
+        for (r, &s) in self.syms_sorted.iter().enumerate().skip(at) {
+            self.sym_rank[self.meta[s.index()].min_sym as usize] = r as u32;
+        }
     }
 
     /// Children of a node (terms, bases, arguments), in canonical order.
@@ -351,22 +385,11 @@ impl Ctx {
 
     /// Number of nodes of `roots` written out as trees (no sharing); saturates
     /// at `u64::MAX`.
+    /// Each node's size is computed once, when it is interned.
     pub fn tree_size(&self, roots: &[Id]) -> u64 {
-        let mut memo: FxMap<Id, u64> = FxMap::default();
         roots.iter().fold(0u64, |acc, &r| {
-            acc.saturating_add(self.tree_size_rec(r, &mut memo))
+            acc.saturating_add(self.meta[r.index()].tree_size)
         })
-    }
-
-    fn tree_size_rec(&self, id: Id, memo: &mut FxMap<Id, u64>) -> u64 {
-        if let Some(&s) = memo.get(&id) {
-            return s;
-        }
-        let s = self.children(id).into_iter().fold(1u64, |acc, c| {
-            acc.saturating_add(self.tree_size_rec(c, memo))
-        });
-        memo.insert(id, s);
-        s
     }
 
     // ----- structural order ------------------------------------------------
@@ -396,8 +419,8 @@ impl Ctx {
             (_, Node::Num(_)) => return Ordering::Greater,
             _ => {}
         }
-        let sa = self.meta[a.index()].min_sym.map(|s| self.sym_str(s));
-        let sb = self.meta[b.index()].min_sym.map(|s| self.sym_str(s));
+        let sa = self.sym_key(self.meta[a.index()].min_sym);
+        let sb = self.sym_key(self.meta[b.index()].min_sym);
         let o = sa
             .cmp(&sb)
             .then(Self::kind_rank(na).cmp(&Self::kind_rank(nb)));

@@ -232,6 +232,9 @@ impl Ctx {
 
     /// n-ary product.
     pub fn mul(&mut self, args: &[Id]) -> Id {
+        if let [a, b] = *args {
+            return self.mul_pair(a, b);
+        }
         let mut coeff = Num::ONE;
         let mut factors = Vec::with_capacity(args.len());
         for &a in args {
@@ -248,6 +251,53 @@ impl Ctx {
             }
         }
         self.finish_mul(coeff, factors)
+    }
+
+    /// `a * b` by merging the two factor lists, which are already in
+    /// canonical order (a product's factors are kept sorted, and any other
+    /// node is a list of one): the same list a sort of both lists together
+    /// gives, ties (equal bases) left first, for fewer comparisons. This is
+    /// the product [`Ctx::expand`] builds for every pair of terms.
+    fn mul_pair(&mut self, a: Id, b: Id) -> Id {
+        let mut coeff = Num::ONE;
+        let one = [(a, Rational::ONE)];
+        let other = [(b, Rational::ONE)];
+        let fa: &[(Id, Rational)] = match self.node(a) {
+            Node::Num(n) => {
+                coeff = coeff.mul(*n);
+                &[]
+            }
+            Node::Mul { coeff: c, factors } => {
+                coeff = coeff.mul(*c);
+                factors
+            }
+            _ => &one,
+        };
+        let fb: &[(Id, Rational)] = match self.node(b) {
+            Node::Num(n) => {
+                coeff = coeff.mul(*n);
+                &[]
+            }
+            Node::Mul { coeff: c, factors } => {
+                coeff = coeff.mul(*c);
+                factors
+            }
+            _ => &other,
+        };
+        let mut factors = Vec::with_capacity(fa.len() + fb.len());
+        let (mut i, mut j) = (0, 0);
+        while i < fa.len() && j < fb.len() {
+            if self.cmp_base(fb[j].0, fa[i].0) == std::cmp::Ordering::Less {
+                factors.push(fb[j]);
+                j += 1;
+            } else {
+                factors.push(fa[i]);
+                i += 1;
+            }
+        }
+        factors.extend_from_slice(&fa[i..]);
+        factors.extend_from_slice(&fb[j..]);
+        self.finish_mul_from(coeff, factors, true)
     }
 
     /// `a * b`.
@@ -271,11 +321,26 @@ impl Ctx {
         self.scale(c, a)
     }
 
-    pub(crate) fn finish_mul(&mut self, mut coeff: Num, mut factors: Vec<(Id, Rational)>) -> Id {
+    pub(crate) fn finish_mul(&mut self, coeff: Num, factors: Vec<(Id, Rational)>) -> Id {
+        self.finish_mul_from(coeff, factors, false)
+    }
+
+    /// [`Ctx::finish_mul`], told whether `factors` is already sorted.
+    fn finish_mul_from(
+        &mut self,
+        mut coeff: Num,
+        mut factors: Vec<(Id, Rational)>,
+        mut sorted: bool,
+    ) -> Id {
         // Each pass sorts, merges and rewrites; rewrites strictly shrink the
-        // factor list or lower exponents, so this terminates quickly.
-        for _ in 0..64 {
-            factors.sort_by(|a, b| self.cmp_base(a.0, b.0));
+        // factor list or lower exponents, so this terminates quickly (the
+        // last pass leaves the list sorted and merged, which `mul_pair`
+        // relies on; the bound is a guard against a rewrite cycle).
+        for pass in 0..64 {
+            if !sorted {
+                factors.sort_by(|a, b| self.cmp_base(a.0, b.0));
+            }
+            sorted = false;
             // Merge equal bases in place (no second list).
             let mut w = 0;
             for r in 0..factors.len() {
@@ -291,6 +356,11 @@ impl Ctx {
             }
             factors.truncate(w);
             factors.retain(|f| !f.1.is_zero());
+            // The guard's last pass rewrites nothing, so the list a product
+            // keeps is always sorted and merged.
+            if pass == 63 {
+                break;
+            }
             let changed = self.rewrite_factors(&mut coeff, &mut factors);
             if !changed {
                 break;

@@ -16,6 +16,15 @@ pub struct Rational {
     den: i64,
 }
 
+fn gcd_u64(mut a: u64, mut b: u64) -> u64 {
+    while b != 0 {
+        let t = a % b;
+        a = b;
+        b = t;
+    }
+    a
+}
+
 fn gcd(mut a: i128, mut b: i128) -> i128 {
     a = a.abs();
     b = b.abs();
@@ -56,8 +65,28 @@ impl Rational {
         if den == 0 {
             return None;
         }
+        if den == 1 {
+            // An integer: nothing to reduce (the common case).
+            return (num > i64::MIN as i128 && num <= i64::MAX as i128)
+                .then_some(Rational::int(num as i64));
+        }
+        if let (Ok(n), Ok(d)) = (
+            u64::try_from(num.unsigned_abs()),
+            u64::try_from(den.unsigned_abs()),
+        ) {
+            // Both fit 64 bits: reduce with 64-bit division (the 128-bit one
+            // is a library call), the same quotients.
+            let g = gcd_u64(n, d).max(1);
+            let (qn, qd) = ((n / g) as i128, (d / g) as i128);
+            let negative = (num < 0) != (den < 0);
+            return Self::normalised(if negative { -qn } else { qn }, qd);
+        }
         let g = gcd(num, den).max(1);
-        let (mut n, mut d) = (num / g, den / g);
+        Self::normalised(num / g, den / g)
+    }
+
+    /// A reduced fraction with the sign moved to the numerator.
+    fn normalised(mut n: i128, mut d: i128) -> Option<Rational> {
         if d < 0 {
             n = -n;
             d = -d;

@@ -94,6 +94,36 @@ fn order_does_not_depend_on_creation_order() {
     assert_eq!(a.to_text(ea), "gamma*abs(x1)*x2 - gamma*x2^2 + x1");
 }
 
+/// Symbols made after nodes that use others (sorting before, between and
+/// after them) must not change the order of what was built: products and
+/// sums made before and after the new symbols read as in a context that made
+/// every symbol first, alphabetically.
+#[test]
+fn symbols_made_later_keep_the_alphabetical_order() {
+    let texts = |cx: &mut Ctx, early_first: bool| {
+        let names = ["m", "d", "t", "a", "k", "z", "b"];
+        if !early_first {
+            let mut sorted = names;
+            sorted.sort();
+            for s in sorted {
+                cx.sym(s);
+            }
+        }
+        let first = cx.parse("t*m*sin(m + t) + m^2 - t").unwrap();
+        let later = cx
+            .parse("z*t*a + k*m*b + d*cos(a*z) + sin(m + t)*b")
+            .unwrap();
+        let product = cx.mul(&[first, later]);
+        let expanded = cx.expand(product);
+        [first, later, product, expanded].map(|e| cx.to_text(e))
+    };
+    let made_late = texts(&mut Ctx::new(), true);
+    let made_first = texts(&mut Ctx::new(), false);
+    assert_eq!(made_late, made_first);
+    assert_eq!(made_late[0], "sin(m + t)*m*t + m^2 - t");
+    assert_eq!(made_late[1], "cos(a*z)*d + a*t*z + b*k*m + b*sin(m + t)");
+}
+
 #[test]
 fn abs_and_sign_canonical_forms() {
     let mut cx = Ctx::new();

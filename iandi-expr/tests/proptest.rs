@@ -317,6 +317,21 @@ proptest! {
         }
     }
 
+    /// A product of two factors is built by merging their sorted factor
+    /// lists (`mul_pair`); any other product sorts all its factors. Both must
+    /// give the same node, operands in either order.
+    #[test]
+    fn a_product_of_two_is_the_product_built_by_sorting(a in arb_expr(), b in arb_expr()) {
+        let mut cx = Ctx::new();
+        let (Some(a), Some(b)) = (build(&mut cx, &a), build(&mut cx, &b)) else { return Ok(()) };
+        let one = cx.one();
+        let merged = cx.mul(&[a, b]);
+        let sorted = cx.mul(&[a, b, one]);
+        let swapped = cx.mul(&[b, a]);
+        prop_assert_eq!(merged, sorted, "{} vs {}", cx.to_text(merged), cx.to_text(sorted));
+        prop_assert_eq!(merged, swapped, "{} vs {}", cx.to_text(merged), cx.to_text(swapped));
+    }
+
     /// `expand` records its result as its own expansion (so an expanded form
     /// asked again is not walked again): that is only right if expanding
     /// twice gives what expanding once gives. Checked in a fresh context,
