@@ -43,17 +43,13 @@ pub(crate) fn float_text(f: f64) -> String {
 
 impl Ctx {
     /// Plain text that [`Ctx::parse`] reads back to the same node.
+    ///
+    /// Written into one buffer, each node in place (a fragment's precedence,
+    /// which decides its parentheses, is known before it is written).
     pub fn to_text(&self, e: Id) -> String {
-        self.text(e).0
-    }
-
-    fn wrap(&self, e: Id, min: Prec) -> String {
-        let (s, p) = self.text(e);
-        if p < min {
-            format!("({s})")
-        } else {
-            s
-        }
+        let mut out = String::with_capacity(64);
+        self.write_text(e, &mut out);
+        out
     }
 
     pub(crate) fn num_text(n: Num) -> (String, Prec) {
@@ -75,152 +71,261 @@ impl Ctx {
         }
     }
 
-    fn text(&self, e: Id) -> (String, Prec) {
+    /// The precedence of `to_text(e)`, without writing it.
+    fn text_prec(&self, e: Id) -> Prec {
         match self.node(e) {
-            Node::Num(n) => Self::num_text(*n),
-            Node::Sym(s) => (s.to_string(), Prec::Atom),
+            Node::Num(n) => Self::num_text_prec(*n),
+            Node::Sym(_) | Node::Func { .. } => Prec::Atom,
+            Node::Add { .. } => Prec::Sum,
+            Node::Pow { .. } => Prec::Power,
+            Node::Mul { coeff, factors } => {
+                if coeff.is_negative() {
+                    Prec::Neg
+                } else {
+                    self.product_prec(coeff.abs(), factors)
+                }
+            }
+        }
+    }
+
+    /// The precedence [`Ctx::num_text`] gives `n`.
+    fn num_text_prec(n: Num) -> Prec {
+        match n {
+            Num::Rat(r) if r.is_negative() => Prec::Neg,
+            Num::Rat(r) if r.is_integer() => Prec::Atom,
+            Num::Rat(_) => Prec::Product,
+            Num::Float(f) if f < 0.0 => Prec::Neg,
+            Num::Float(_) => Prec::Atom,
+        }
+    }
+
+    /// The precedence of the power `b^e` as a product writes it.
+    fn power_prec(&self, b: Id, e: Rational) -> Prec {
+        if e.is_one() {
+            let p = self.text_prec(b);
+            if p <= Prec::Neg {
+                Prec::Atom
+            } else {
+                p
+            }
+        } else if e == Rational::HALF {
+            Prec::Atom
+        } else {
+            Prec::Power
+        }
+    }
+
+    /// The precedence of `coeff * Π b^e` (non-negative coefficient): a
+    /// product once there is a denominator or two numerator entries, else
+    /// the one entry's (`1` when there is none).
+    fn product_prec(&self, coeff: Num, factors: &[(Id, Rational)]) -> Prec {
+        let (mut n_num, mut has_den) = (0usize, false);
+        let mut single = Prec::Atom;
+        match coeff {
+            Num::Rat(r) => {
+                n_num += usize::from(r.numer() != 1);
+                has_den |= r.denom() != 1;
+            }
+            Num::Float(f) => n_num += usize::from(f != 1.0),
+        }
+        for &(b, e) in factors {
+            if e.is_negative() {
+                has_den = true;
+            } else {
+                n_num += 1;
+                if n_num == 1 {
+                    single = self.power_prec(b, e);
+                }
+            }
+        }
+        if has_den || n_num >= 2 {
+            Prec::Product
+        } else {
+            single
+        }
+    }
+
+    /// `to_text(e)`, in parentheses when it binds looser than `min`.
+    fn write_wrapped(&self, e: Id, min: Prec, out: &mut String) {
+        if self.text_prec(e) < min {
+            out.push('(');
+            self.write_text(e, out);
+            out.push(')');
+        } else {
+            self.write_text(e, out);
+        }
+    }
+
+    fn write_text(&self, e: Id, out: &mut String) {
+        use std::fmt::Write as _;
+        match self.node(e) {
+            Node::Num(n) => out.push_str(&Self::num_text(*n).0),
+            Node::Sym(s) => out.push_str(s),
             Node::Add { constant, terms } => {
-                let mut out = String::new();
-                for &(t, c) in terms {
+                for (k, &(t, c)) in terms.iter().enumerate() {
                     let neg = c.is_negative();
-                    let (body, _) = self.product_text(c.abs(), &self.factors_of(t));
-                    if out.is_empty() {
+                    if k == 0 {
                         if neg {
                             out.push('-');
                         }
                     } else {
                         out.push_str(if neg { " - " } else { " + " });
                     }
-                    out.push_str(&body);
+                    let one = [(t, Rational::ONE)];
+                    let fs: &[(Id, Rational)] = match self.node(t) {
+                        Node::Mul { factors, .. } => factors,
+                        _ => &one,
+                    };
+                    self.write_text_product(c.abs(), fs, out);
                 }
                 if !constant.is_zero() {
-                    let (k, _) = Self::num_text(constant.abs());
                     out.push_str(if constant.is_negative() { " - " } else { " + " });
-                    out.push_str(&k);
+                    out.push_str(&Self::num_text(constant.abs()).0);
                 }
-                (out, Prec::Sum)
             }
             Node::Mul { coeff, factors } => {
-                let (body, p) = self.product_text(coeff.abs(), factors);
                 if coeff.is_negative() {
-                    (format!("-{body}"), Prec::Neg)
-                } else {
-                    (body, p)
+                    out.push('-');
                 }
+                self.write_text_product(coeff.abs(), factors, out);
             }
-            Node::Pow { base, exp } => (
-                format!(
-                    "{}^{}",
-                    self.wrap(*base, Prec::Atom),
-                    self.wrap(*exp, Prec::Atom)
-                ),
-                Prec::Power,
-            ),
+            Node::Pow { base, exp } => {
+                self.write_wrapped(*base, Prec::Atom, out);
+                out.push('^');
+                self.write_wrapped(*exp, Prec::Atom, out);
+            }
             Node::Func { func, args } => {
-                let parts: Vec<String> = args.iter().map(|&a| self.text(a).0).collect();
-                let s = match func {
-                    Func::Ite(c) => format!(
-                        "ite({} {} {}, {}, {})",
-                        parts[0],
-                        c.symbol(),
-                        parts[1],
-                        parts[2],
-                        parts[3]
-                    ),
-                    f => format!("{}({})", f.name(), parts.join(", ")),
-                };
-                (s, Prec::Atom)
+                if let Func::Ite(c) = func {
+                    out.push_str("ite(");
+                    self.write_text(args[0], out);
+                    let _ = write!(out, " {} ", c.symbol());
+                    self.write_text(args[1], out);
+                    out.push_str(", ");
+                    self.write_text(args[2], out);
+                    out.push_str(", ");
+                    self.write_text(args[3], out);
+                    out.push(')');
+                } else {
+                    out.push_str(func.name());
+                    out.push('(');
+                    for (k, &a) in args.iter().enumerate() {
+                        if k > 0 {
+                            out.push_str(", ");
+                        }
+                        self.write_text(a, out);
+                    }
+                    out.push(')');
+                }
             }
         }
     }
 
-    fn power_text(&self, b: Id, e: Rational) -> (String, Prec) {
+    /// `b^e` as a factor of a product (`e` positive).
+    fn write_text_power(&self, b: Id, e: Rational, out: &mut String) {
+        use std::fmt::Write as _;
         if e.is_one() {
-            let (s, p) = self.text(b);
-            return if p <= Prec::Neg {
-                (format!("({s})"), Prec::Atom)
+            if self.text_prec(b) <= Prec::Neg {
+                out.push('(');
+                self.write_text(b, out);
+                out.push(')');
             } else {
-                (s, p)
-            };
+                self.write_text(b, out);
+            }
+            return;
         }
         if e == Rational::HALF {
-            return (format!("sqrt({})", self.text(b).0), Prec::Atom);
+            out.push_str("sqrt(");
+            self.write_text(b, out);
+            out.push(')');
+            return;
         }
-        let base = self.wrap(b, Prec::Atom);
-        let ex = if e.is_integer() && !e.is_negative() {
-            e.to_string()
+        self.write_wrapped(b, Prec::Atom, out);
+        if e.is_integer() && !e.is_negative() {
+            let _ = write!(out, "^{e}");
         } else {
-            format!("({e})")
-        };
-        (format!("{base}^{ex}"), Prec::Power)
+            let _ = write!(out, "^({e})");
+        }
     }
 
     /// `coeff * Π b^e` with a non-negative coefficient, negative powers as a
     /// denominator.
-    fn product_text(&self, coeff: Num, factors: &[(Id, Rational)]) -> (String, Prec) {
-        let mut num: Vec<(String, Prec)> = Vec::new();
-        let mut den: Vec<(String, Prec)> = Vec::new();
+    fn write_text_product(&self, coeff: Num, factors: &[(Id, Rational)], out: &mut String) {
+        use std::fmt::Write as _;
+        let mut empty = true;
+        let mut coeff_den = None;
         match coeff {
             Num::Rat(r) => {
                 if r.numer() != 1 {
-                    num.push((r.numer().to_string(), Prec::Atom));
+                    let _ = write!(out, "{}", r.numer());
+                    empty = false;
                 }
                 if r.denom() != 1 {
-                    den.push((r.denom().to_string(), Prec::Atom));
+                    coeff_den = Some(r.denom());
                 }
             }
             Num::Float(f) => {
                 if f != 1.0 {
-                    num.push((float_text(f), Prec::Atom));
+                    out.push_str(&float_text(f));
+                    empty = false;
                 }
             }
+        }
+        let mut n_neg = 0usize;
+        let mut neg_tight = false;
+        for &(b, e) in factors {
+            if e.is_negative() {
+                n_neg += 1;
+                neg_tight = self.power_prec(b, e.neg()) >= Prec::Power;
+            } else {
+                if !empty {
+                    out.push('*');
+                }
+                self.write_text_power(b, e, out);
+                empty = false;
+            }
+        }
+        if empty {
+            out.push('1');
         }
         // `x/(2*(a + b))` would read back as `x/(2*a + 2*b)` (a number times a
         // single sum distributes), so such a coefficient is divided separately:
         // `x/2/(a + b)`.
-        let split_den = !den.is_empty()
+        let split_den = coeff_den.is_some()
             && factors.iter().any(|&(b, e)| {
                 e == Rational::MINUS_ONE && matches!(self.node(b), Node::Add { .. })
             });
-        let coeff_den = if split_den { den.pop() } else { None };
+        if split_den {
+            let _ = write!(out, "/{}", coeff_den.unwrap_or(1));
+            coeff_den = None;
+        }
+        let n_den = usize::from(coeff_den.is_some()) + n_neg;
+        if n_den == 0 {
+            return;
+        }
+        // One denominator entry that binds at least as tightly as a power
+        // stands alone; any other denominator is parenthesised.
+        let tight = n_den == 1 && (coeff_den.is_some() || neg_tight);
+        out.push('/');
+        if !tight {
+            out.push('(');
+        }
+        let mut first = true;
+        if let Some(d) = coeff_den {
+            let _ = write!(out, "{d}");
+            first = false;
+        }
         for &(b, e) in factors {
             if e.is_negative() {
-                den.push(self.power_text(b, e.neg()));
-            } else {
-                num.push(self.power_text(b, e));
+                if !first {
+                    out.push('*');
+                }
+                self.write_text_power(b, e.neg(), out);
+                first = false;
             }
         }
-        let (mut s, mut p) = match num.len() {
-            0 => ("1".to_string(), Prec::Atom),
-            1 => num.pop().unwrap_or(("1".into(), Prec::Atom)),
-            _ => (
-                num.iter()
-                    .map(|x| x.0.as_str())
-                    .collect::<Vec<_>>()
-                    .join("*"),
-                Prec::Product,
-            ),
-        };
-        if let Some((c, _)) = coeff_den {
-            s = format!("{s}/{c}");
-            p = Prec::Product;
+        if !tight {
+            out.push(')');
         }
-        if !den.is_empty() {
-            let d = if den.len() == 1 && den[0].1 >= Prec::Power {
-                den[0].0.clone()
-            } else {
-                format!(
-                    "({})",
-                    den.iter()
-                        .map(|x| x.0.as_str())
-                        .collect::<Vec<_>>()
-                        .join("*")
-                )
-            };
-            s = format!("{s}/{d}");
-            p = Prec::Product;
-        }
-        (s, p)
     }
 }
 
