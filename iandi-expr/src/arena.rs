@@ -67,6 +67,13 @@ impl Hasher for FxHasher {
     }
 }
 
+/// The [`FxHasher`] hash of `v`.
+#[inline]
+pub(crate) fn fx_hash<T: std::hash::Hash + ?Sized>(v: &T) -> u64 {
+    use std::hash::BuildHasher;
+    BuildHasherDefault::<FxHasher>::default().hash_one(v)
+}
+
 /// A hash map with [`FxHasher`].
 pub(crate) type FxMap<K, V> = HashMap<K, V, BuildHasherDefault<FxHasher>>;
 /// A hash set with [`FxHasher`].
@@ -96,7 +103,10 @@ pub(crate) struct Meta {
 pub struct Ctx {
     pub(crate) nodes: Vec<Node>,
     pub(crate) meta: Vec<Meta>,
-    memo: FxMap<Node, Id>,
+    /// The hash-consing table: each node's id, found by the node's hash
+    /// ([`fx_hash`]) and compared against the arena's node (so a node is
+    /// stored once, in `nodes`).
+    memo: hashbrown::HashTable<Id>,
     pub(crate) diff_memo: FxMap<(Id, Id), Id>,
     pub(crate) simplify_memo: FxMap<Id, Id>,
     pub(crate) expand_memo: FxMap<Id, Id>,
@@ -259,19 +269,26 @@ impl Ctx {
 
     pub(crate) fn intern(&mut self, node: Node) -> Id {
         self.work += 1;
-        if let Some(&id) = self.memo.get(&node) {
+        let hash = fx_hash(&node);
+        let nodes = &self.nodes;
+        if let Some(&id) = self.memo.find(hash, |&id| nodes[id.index()] == node) {
             return id;
         }
         let id = Id(self.nodes.len() as u32);
         let meta = self.compute_meta(&node, id);
-        self.nodes.push(node.clone());
-        self.meta.push(meta);
         if let Node::Sym(name) = &node {
             self.sym_latex
                 .insert(id, crate::latex::latex_name(name).into_boxed_str());
+        }
+        let is_sym = matches!(node, Node::Sym(_));
+        self.nodes.push(node);
+        self.meta.push(meta);
+        let nodes = &self.nodes;
+        self.memo
+            .insert_unique(hash, id, |&i| fx_hash(&nodes[i.index()]));
+        if is_sym {
             self.rank_new_symbol(id, meta.min_sym);
         }
-        self.memo.insert(node, id);
         id
     }
 
