@@ -1,7 +1,7 @@
 //! The arena: nodes, per-node metadata, the hash-consing table and the
 //! structural order that makes canonical forms independent of creation order.
 
-use crate::node::{Id, Node};
+use crate::node::{Func, Id, Node};
 use crate::num::{Num, Rational};
 use std::cmp::Ordering;
 use std::collections::{HashMap, HashSet};
@@ -92,7 +92,15 @@ pub(crate) struct Meta {
     pub mask: u64,
     /// The node's size written out as a tree ([`Ctx::tree_size`]).
     pub tree_size: u64,
+    /// Which of `sin` ([`TRIG_SIN`]) and `cos` ([`TRIG_COS`]) occur in the
+    /// node: the trigonometric rewrites skip a subtree that has neither.
+    pub trig: u8,
 }
+
+/// [`Meta::trig`]: the node contains a `sin`.
+pub(crate) const TRIG_SIN: u8 = 1;
+/// [`Meta::trig`]: the node contains a `cos`.
+pub(crate) const TRIG_COS: u8 = 2;
 
 /// The expression context: an arena of hash-consed nodes plus memo tables for
 /// the derived operations (derivatives, simplification, expansion).
@@ -297,10 +305,20 @@ impl Ctx {
             min_sym: NO_SYM,
             mask: 0,
             tree_size: 1,
+            trig: match node {
+                Node::Func {
+                    func: Func::Sin, ..
+                } => TRIG_SIN,
+                Node::Func {
+                    func: Func::Cos, ..
+                } => TRIG_COS,
+                _ => 0,
+            },
         };
         let absorb = |c: Id, m: &mut Meta| {
             let cm = self.meta[c.index()];
             m.mask |= cm.mask;
+            m.trig |= cm.trig;
             m.tree_size = m.tree_size.saturating_add(cm.tree_size);
             if cm.min_sym != NO_SYM
                 && (m.min_sym == NO_SYM || self.sym_key(cm.min_sym) < self.sym_key(m.min_sym))

@@ -333,6 +333,10 @@ impl Ctx {
     }
 
     fn expand_trig(&mut self, e: Id, memo: &mut FxMap<Id, Id>) -> Id {
+        // Without a `sin` or `cos` nothing below is rewritten.
+        if self.meta[e.index()].trig == 0 {
+            return e;
+        }
         if let Some(&r) = memo.get(&e) {
             return r;
         }
@@ -387,6 +391,11 @@ impl Ctx {
     }
 
     fn cos2_to_sin2(&mut self, e: Id, memo: &mut FxMap<Id, Id>) -> Id {
+        // Without a `cos` nothing below is rewritten (a canonical node built
+        // again from its own children is itself).
+        if self.meta[e.index()].trig & crate::arena::TRIG_COS == 0 {
+            return e;
+        }
         if let Some(&r) = memo.get(&e) {
             return r;
         }

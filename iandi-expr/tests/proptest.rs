@@ -317,6 +317,35 @@ proptest! {
         }
     }
 
+    /// A product built again from its own coefficient and factors is the same
+    /// node (the trigonometric rewrites rely on it: they return a subtree
+    /// without `cos` as it is instead of rebuilding it), for every product in
+    /// the expression, its derivative and its expansion.
+    #[test]
+    fn a_product_rebuilt_from_its_factors_is_itself(e in arb_expr()) {
+        let mut cx = Ctx::new();
+        let Some(f) = build(&mut cx, &e) else { return Ok(()) };
+        let x = cx.sym("x");
+        let d = cx.diff(f, x);
+        let ex = cx.expand(f);
+        let mut stack = vec![f, d, ex];
+        let mut seen = std::collections::HashSet::new();
+        while let Some(n) = stack.pop() {
+            if !seen.insert(n) {
+                continue;
+            }
+            stack.extend(cx.children(n));
+            if let Node::Mul { coeff, factors } = cx.node(n).clone() {
+                let mut parts = vec![cx.num(coeff)];
+                for (b, k) in factors {
+                    parts.push(cx.pow_rat(b, k));
+                }
+                let again = cx.mul(&parts);
+                prop_assert_eq!(again, n, "{} rebuilt as {}", cx.to_text(n), cx.to_text(again));
+            }
+        }
+    }
+
     /// A product of two factors is built by merging their sorted factor
     /// lists (`mul_pair`); any other product sorts all its factors. Both must
     /// give the same node, operands in either order.
