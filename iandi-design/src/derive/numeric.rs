@@ -60,25 +60,35 @@ fn tridiagonal_eigenvalues(m: &[Vec<f64>]) -> Vec<f64> {
                 e[i] = scale * g;
                 h -= f * g;
                 a[i * n + l] = f - g;
+                // Rows j <= l and row i are disjoint: the loops below run over
+                // slices (one bounds check a row, not one an element), with
+                // every sum in the same order as the indexed loops.
+                let (upper, lower) = a.split_at_mut(i * n);
+                let row_i = &lower[..=l];
                 let mut f = 0.0;
                 for j in 0..=l {
+                    let row_j = &upper[j * n..=j * n + j];
                     let mut g = 0.0;
-                    for k in 0..=j {
-                        g += a[j * n + k] * a[i * n + k];
+                    for (x, y) in row_j.iter().zip(&row_i[..=j]) {
+                        g += x * y;
                     }
-                    for k in (j + 1)..=l {
-                        g += a[k * n + j] * a[i * n + k];
+                    // Column j below the diagonal, rows j + 1 ..= l (none for j = l).
+                    let below = upper.get((j + 1) * n + j..).unwrap_or(&[]);
+                    let column = below.iter().step_by(n);
+                    for (x, y) in column.zip(&row_i[j + 1..=l]) {
+                        g += x * y;
                     }
                     e[j] = g / h;
-                    f += e[j] * a[i * n + j];
+                    f += e[j] * row_i[j];
                 }
                 let hh = f / (h + h);
                 for j in 0..=l {
-                    let f = a[i * n + j];
+                    let f = row_i[j];
                     let g = e[j] - hh * f;
                     e[j] = g;
-                    for k in 0..=j {
-                        a[j * n + k] -= f * e[k] + g * a[i * n + k];
+                    let row_j = &mut upper[j * n..=j * n + j];
+                    for ((x, ek), y) in row_j.iter_mut().zip(&e[..=j]).zip(&row_i[..=j]) {
+                        *x -= f * ek + g * y;
                     }
                 }
             }
