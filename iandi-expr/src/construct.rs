@@ -260,30 +260,9 @@ impl Ctx {
     /// the product [`Ctx::expand`] builds for every pair of terms.
     fn mul_pair(&mut self, a: Id, b: Id) -> Id {
         let mut coeff = Num::ONE;
-        let one = [(a, Rational::ONE)];
-        let other = [(b, Rational::ONE)];
-        let fa: &[(Id, Rational)] = match self.node(a) {
-            Node::Num(n) => {
-                coeff = coeff.mul(*n);
-                &[]
-            }
-            Node::Mul { coeff: c, factors } => {
-                coeff = coeff.mul(*c);
-                factors
-            }
-            _ => &one,
-        };
-        let fb: &[(Id, Rational)] = match self.node(b) {
-            Node::Num(n) => {
-                coeff = coeff.mul(*n);
-                &[]
-            }
-            Node::Mul { coeff: c, factors } => {
-                coeff = coeff.mul(*c);
-                factors
-            }
-            _ => &other,
-        };
+        let (one, other) = ([(a, Rational::ONE)], [(b, Rational::ONE)]);
+        let fa = self.factor_list(a, &one, &mut coeff);
+        let fb = self.factor_list(b, &other, &mut coeff);
         let mut factors = Vec::with_capacity(fa.len() + fb.len());
         let (mut i, mut j) = (0, 0);
         while i < fa.len() && j < fb.len() {
@@ -298,6 +277,28 @@ impl Ctx {
         factors.extend_from_slice(&fa[i..]);
         factors.extend_from_slice(&fb[j..]);
         self.finish_mul_from(coeff, factors, true)
+    }
+
+    /// The factors of `x` as a product: none for a number (its value is
+    /// multiplied into `coeff`), a product's own list (its coefficient into
+    /// `coeff`), else `alone` (`x` to the power one).
+    fn factor_list<'a>(
+        &'a self,
+        x: Id,
+        alone: &'a [(Id, Rational); 1],
+        coeff: &mut Num,
+    ) -> &'a [(Id, Rational)] {
+        match self.node(x) {
+            Node::Num(n) => {
+                *coeff = coeff.mul(*n);
+                &[]
+            }
+            Node::Mul { coeff: c, factors } => {
+                *coeff = coeff.mul(*c);
+                factors
+            }
+            _ => alone,
+        }
     }
 
     /// `a * b`.
