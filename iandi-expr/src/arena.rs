@@ -284,18 +284,20 @@ impl Ctx {
         }
         let id = Id(self.nodes.len() as u32);
         let meta = self.compute_meta(&node, id);
-        if let Node::Sym(name) = &node {
+        let is_sym = if let Node::Sym(name) = &node {
             self.sym_latex
                 .insert(id, crate::latex::latex_name(name).into_boxed_str());
-        }
-        let is_sym = matches!(node, Node::Sym(_));
+            true
+        } else {
+            false
+        };
         self.nodes.push(node);
         self.meta.push(meta);
         let nodes = &self.nodes;
         self.memo
             .insert_unique(hash, id, |&i| fx_hash(&nodes[i.index()]));
         if is_sym {
-            self.rank_new_symbol(id, meta.min_sym);
+            self.rank_new_symbol(id);
         }
         id
     }
@@ -354,10 +356,10 @@ impl Ctx {
         }
     }
 
-    /// Give the symbol just interned (`id`, in `slot`) its alphabetical rank,
-    /// and move the ranks of the symbols after it up by one.
-    fn rank_new_symbol(&mut self, id: Id, slot: u32) {
-        debug_assert_eq!(slot as usize, self.sym_rank.len());
+    /// Give the symbol just interned (`id`; its slot is the next one) its
+    /// alphabetical rank, and move the ranks of the symbols after it up by one.
+    fn rank_new_symbol(&mut self, id: Id) {
+        debug_assert_eq!(self.meta[id.index()].min_sym as usize, self.sym_rank.len());
         let name = self.symbol_name(id).unwrap_or("");
         let at = self
             .syms_sorted
@@ -419,8 +421,7 @@ impl Ctx {
     }
 
     /// Number of nodes of `roots` written out as trees (no sharing); saturates
-    /// at `u64::MAX`.
-    /// Each node's size is computed once, when it is interned.
+    /// at `u64::MAX`. Each node's size is computed once, when it is interned.
     pub fn tree_size(&self, roots: &[Id]) -> u64 {
         roots.iter().fold(0u64, |acc, &r| {
             acc.saturating_add(self.meta[r.index()].tree_size)

@@ -353,23 +353,21 @@ impl Ctx {
     /// `self.to_text(e).len()`, without writing the text: each distinct node's
     /// length is computed once, so the cost is linear in the DAG (the text is
     /// the expression written out as a tree, which can be far larger). Used to
-    /// choose the shorter of equal forms.
+    /// choose the shorter of equal forms. A fragment's precedence, which
+    /// decides its parentheses, is [`Ctx::text_prec`]'s, as when writing.
     pub fn text_len(&self, e: Id) -> usize {
         let mut memo = crate::arena::FxMap::default();
-        self.len_of(e, &mut memo).0
+        self.len_of(e, &mut memo)
     }
 
-    /// `text(e)`'s length and precedence, memoised per node.
-    fn len_of(&self, e: Id, memo: &mut crate::arena::FxMap<Id, (usize, Prec)>) -> (usize, Prec) {
+    /// `to_text(e).len()`, memoised per node.
+    fn len_of(&self, e: Id, memo: &mut crate::arena::FxMap<Id, usize>) -> usize {
         if let Some(&r) = memo.get(&e) {
             return r;
         }
         let r = match self.node(e) {
-            Node::Num(n) => {
-                let (s, p) = Self::num_text(*n);
-                (s.len(), p)
-            }
-            Node::Sym(s) => (s.len(), Prec::Atom),
+            Node::Num(n) => Self::num_text(*n).0.len(),
+            Node::Sym(s) => s.len(),
             Node::Add { constant, terms } => {
                 let mut len = 0;
                 for (k, &(t, c)) in terms.iter().enumerate() {
@@ -378,8 +376,7 @@ impl Ctx {
                         Node::Mul { factors, .. } => factors,
                         _ => &one,
                     };
-                    let (body, _) = self.product_len(c.abs(), fs, memo);
-                    len += body
+                    len += self.product_len(c.abs(), fs, memo)
                         + if k == 0 {
                             usize::from(c.is_negative())
                         } else {
@@ -389,86 +386,68 @@ impl Ctx {
                 if !constant.is_zero() {
                     len += 3 + Self::num_text(constant.abs()).0.len();
                 }
-                (len, Prec::Sum)
+                len
             }
             Node::Mul { coeff, factors } => {
-                let (body, p) = self.product_len(coeff.abs(), factors, memo);
-                if coeff.is_negative() {
-                    (body + 1, Prec::Neg)
-                } else {
-                    (body, p)
-                }
+                self.product_len(coeff.abs(), factors, memo) + usize::from(coeff.is_negative())
             }
-            Node::Pow { base, exp } => (
-                self.wrap_len(*base, Prec::Atom, memo) + 1 + self.wrap_len(*exp, Prec::Atom, memo),
-                Prec::Power,
-            ),
+            Node::Pow { base, exp } => {
+                self.wrap_len(*base, Prec::Atom, memo) + 1 + self.wrap_len(*exp, Prec::Atom, memo)
+            }
             Node::Func { func, args } => {
-                let parts: usize = args.iter().map(|&a| self.len_of(a, memo).0).sum();
-                let len = match func {
+                let parts: usize = args.iter().map(|&a| self.len_of(a, memo)).sum();
+                match func {
                     // `ite(a c b, t, e)`
                     Func::Ite(c) => parts + c.symbol().len() + 11,
                     f => f.name().len() + 2 + parts + 2 * args.len().saturating_sub(1),
-                };
-                (len, Prec::Atom)
+                }
             }
         };
         memo.insert(e, r);
         r
     }
 
-    /// Length of `wrap(e, min)`.
-    fn wrap_len(
-        &self,
-        e: Id,
-        min: Prec,
-        memo: &mut crate::arena::FxMap<Id, (usize, Prec)>,
-    ) -> usize {
-        let (l, p) = self.len_of(e, memo);
-        if p < min {
+    /// Length of `write_wrapped(e, min)`.
+    fn wrap_len(&self, e: Id, min: Prec, memo: &mut crate::arena::FxMap<Id, usize>) -> usize {
+        let l = self.len_of(e, memo);
+        if self.text_prec(e) < min {
             l + 2
         } else {
             l
         }
     }
 
-    /// Length and precedence of `power_text(b, e)`.
-    fn power_len(
-        &self,
-        b: Id,
-        e: Rational,
-        memo: &mut crate::arena::FxMap<Id, (usize, Prec)>,
-    ) -> (usize, Prec) {
+    /// Length of `write_text_power(b, e)`.
+    fn power_len(&self, b: Id, e: Rational, memo: &mut crate::arena::FxMap<Id, usize>) -> usize {
         if e.is_one() {
-            let (l, p) = self.len_of(b, memo);
-            return if p <= Prec::Neg {
-                (l + 2, Prec::Atom)
+            let l = self.len_of(b, memo);
+            return if self.text_prec(b) <= Prec::Neg {
+                l + 2
             } else {
-                (l, p)
+                l
             };
         }
         if e == Rational::HALF {
-            return (self.len_of(b, memo).0 + 6, Prec::Atom);
+            return self.len_of(b, memo) + 6;
         }
-        let base = self.wrap_len(b, Prec::Atom, memo);
         let ex = if e.is_integer() && !e.is_negative() {
             rational_len(e)
         } else {
             rational_len(e) + 2
         };
-        (base + 1 + ex, Prec::Power)
+        self.wrap_len(b, Prec::Atom, memo) + 1 + ex
     }
 
-    /// Length and precedence of `product_text(coeff, factors)`.
+    /// Length of `write_text_product(coeff, factors)`.
     fn product_len(
         &self,
         coeff: Num,
         factors: &[(Id, Rational)],
-        memo: &mut crate::arena::FxMap<Id, (usize, Prec)>,
-    ) -> (usize, Prec) {
-        // Numerator: count, total length, the single entry's precedence.
-        let (mut n_num, mut l_num, mut p_one) = (0usize, 0usize, Prec::Atom);
-        let (mut n_den, mut l_den, mut p_den) = (0usize, 0usize, Prec::Atom);
+        memo: &mut crate::arena::FxMap<Id, usize>,
+    ) -> usize {
+        let (mut n_num, mut l_num) = (0usize, 0usize);
+        let (mut n_den, mut l_den) = (0usize, 0usize);
+        let mut den_tight = true;
         let mut coeff_den_len = None;
         match coeff {
             Num::Rat(r) => {
@@ -499,35 +478,31 @@ impl Ctx {
         }
         for &(b, e) in factors {
             if e.is_negative() {
-                let (l, p) = self.power_len(b, e.neg(), memo);
                 n_den += 1;
-                l_den += l;
-                p_den = p;
+                l_den += self.power_len(b, e.neg(), memo);
+                den_tight = self.power_prec(b, e.neg()) >= Prec::Power;
             } else {
-                let (l, p) = self.power_len(b, e, memo);
                 n_num += 1;
-                l_num += l;
-                p_one = p;
+                l_num += self.power_len(b, e, memo);
             }
         }
-        let (mut s, mut p) = match n_num {
-            0 => (1, Prec::Atom),
-            1 => (l_num, p_one),
-            k => (l_num + k - 1, Prec::Product),
+        let mut s = match n_num {
+            0 => 1,
+            1 => l_num,
+            k => l_num + k - 1,
         };
         if let Some(c) = coeff_den_len {
             s += 1 + c;
-            p = Prec::Product;
         }
         if n_den > 0 {
-            let d = if n_den == 1 && p_den >= Prec::Power {
+            // One denominator entry as tight as a power stands alone.
+            let d = if n_den == 1 && den_tight {
                 l_den
             } else {
                 l_den + n_den - 1 + 2
             };
             s += 1 + d;
-            p = Prec::Product;
         }
-        (s, p)
+        s
     }
 }

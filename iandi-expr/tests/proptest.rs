@@ -296,17 +296,24 @@ fn rewrites_keep_the_value() {
     assert!(checks >= 10_000, "only {checks} rewrite checks");
 }
 
+/// A random expression, its derivative by `x` and its expansion (`None` when
+/// the expression cannot be built).
+fn three_forms(cx: &mut Ctx, e: &E) -> Option<[Id; 3]> {
+    let f = build(cx, e)?;
+    let x = cx.sym("x");
+    let d = cx.diff(f, x);
+    let ex = cx.expand(f);
+    Some([f, d, ex])
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 400, .. ProptestConfig::default() })]
 
     #[test]
     fn text_round_trips_to_the_same_node(e in arb_expr()) {
         let mut cx = Ctx::new();
-        let Some(f) = build(&mut cx, &e) else { return Ok(()) };
-        let x = cx.sym("x");
-        let d = cx.diff(f, x);
-        let ex = cx.expand(f);
-        for g in [f, d, ex] {
+        let Some(forms) = three_forms(&mut cx, &e) else { return Ok(()) };
+        for g in forms {
             let t = cx.to_text(g);
             // The length computed without writing the text (used to pick the
             // shorter of equal forms) is the text's.
@@ -324,11 +331,8 @@ proptest! {
     #[test]
     fn a_product_rebuilt_from_its_factors_is_itself(e in arb_expr()) {
         let mut cx = Ctx::new();
-        let Some(f) = build(&mut cx, &e) else { return Ok(()) };
-        let x = cx.sym("x");
-        let d = cx.diff(f, x);
-        let ex = cx.expand(f);
-        let mut stack = vec![f, d, ex];
+        let Some(forms) = three_forms(&mut cx, &e) else { return Ok(()) };
+        let mut stack = forms.to_vec();
         let mut seen = std::collections::HashSet::new();
         while let Some(n) = stack.pop() {
             if !seen.insert(n) {
