@@ -67,12 +67,50 @@ pub fn lower_program_fma(
     lower_with(p, sym, Some(fma))
 }
 
+/// The same program on lanes: [`lower_program_fma`]'s operations, in the same order
+/// and fused the same way, on values of the type `lanes` (the runtime's `Lanes<W>`:
+/// `W` independent `f64` computations side by side, each operation lane by lane).
+/// Symbols (`sym`) are lane values; an operand without symbols is computed in `f64`
+/// as [`lower_program_fma`] writes it (fused through `fma`) and broadcast with
+/// `<lanes>::splat`; fused operations call `lanes_fma`; `sign`, `sat` and `ite` call
+/// the lane methods `sign()`, `sat(lo, hi)` and `ite_lt/le/gt/ge(y, then, else)`;
+/// bindings are `let __tN: <lanes> = ..;`. So lane `l` computes bit for bit what
+/// [`lower_program_fma`]'s code computes on the lane-`l` values.
+pub fn lower_program_lanes(
+    p: &Program,
+    sym: &dyn Fn(&str) -> TokenStream,
+    fma: &TokenStream,
+    lanes_fma: &TokenStream,
+    lanes: &TokenStream,
+) -> Code {
+    let dialect = LaneDialect {
+        ty: lanes,
+        scalar_fma: fma,
+        konst: RefCell::new(HashMap::new()),
+    };
+    lower_in(p, sym, Some(lanes_fma), Some(&dialect))
+}
+
 fn lower_with(p: &Program, sym: &dyn Fn(&str) -> TokenStream, fma: Option<&TokenStream>) -> Code {
+    lower_in(p, sym, fma, None)
+}
+
+fn lower_in(
+    p: &Program,
+    sym: &dyn Fn(&str) -> TokenStream,
+    fma: Option<&TokenStream>,
+    lanes: Option<&LaneDialect>,
+) -> Code {
     let mut lw = Lower {
         sym,
         fma,
         depth: Vec::new(),
         lat: RefCell::new(HashMap::new()),
+        lanes,
+    };
+    let ty = match lanes {
+        Some(d) => d.ty.clone(),
+        None => quote!(f64),
     };
     let bindings = p
         .assigns
@@ -87,7 +125,7 @@ fn lower_with(p: &Program, sym: &dyn Fn(&str) -> TokenStream, fma: Option<&Token
                 }
                 lw.depth[*k] = d;
             }
-            quote! { let #name: f64 = #t; }
+            quote! { let #name: #ty = #t; }
         })
         .collect();
     let outputs = p.outputs.iter().map(|o| lw.top(o)).collect();
@@ -107,6 +145,37 @@ struct Lower<'a> {
     /// two-term sum recomputed its whole subtree's latency (quadratic in the
     /// depth of a Horner chain).
     lat: RefCell<HashMap<*const IrExpr, u32>>,
+    /// Lowering on lanes ([`lower_program_lanes`]); `None`: on `f64`.
+    lanes: Option<&'a LaneDialect<'a>>,
+}
+
+/// What [`lower_program_lanes`] lowers with besides [`Lower`]'s fields.
+struct LaneDialect<'a> {
+    /// The lane type (`Lanes<W>`).
+    ty: &'a TokenStream,
+    /// The `f64` fused multiply-add, for operands without symbols.
+    scalar_fma: &'a TokenStream,
+    /// Whether a node (by address, as [`Lower::lat`]) has no symbol or binding below it.
+    konst: RefCell<HashMap<*const IrExpr, bool>>,
+}
+
+impl LaneDialect<'_> {
+    /// Whether `e` reads no symbol and no binding (an `f64` constant).
+    fn is_const(&self, e: &IrExpr) -> bool {
+        match e {
+            IrExpr::Lit(_) => true,
+            IrExpr::Sym(_) | IrExpr::Tmp(_) => false,
+            _ => {
+                let key = e as *const IrExpr;
+                if let Some(&c) = self.konst.borrow().get(&key) {
+                    return c;
+                }
+                let c = e.children().into_iter().all(|c| self.is_const(c));
+                self.konst.borrow_mut().insert(key, c);
+                c
+            }
+        }
+    }
 }
 
 fn tmp_ident(k: usize) -> Ident {
@@ -199,6 +268,21 @@ impl Lower<'_> {
 
     /// Tokens for an expression at top level (not parenthesised itself).
     fn top(&self, e: &IrExpr) -> TokenStream {
+        if let Some(d) = self.lanes {
+            if d.is_const(e) {
+                // computed in f64 exactly as the scalar code writes it, then broadcast
+                let scalar = Lower {
+                    sym: self.sym,
+                    fma: self.fma.map(|_| d.scalar_fma),
+                    depth: Vec::new(),
+                    lat: RefCell::new(HashMap::new()),
+                    lanes: None,
+                };
+                let v = scalar.top(e);
+                let ty = d.ty;
+                return quote!(#ty::splat(#v));
+            }
+        }
         match e {
             IrExpr::Lit(n) => num_tokens(*n).0,
             IrExpr::Sym(s) => (self.sym)(s),
@@ -286,7 +370,13 @@ impl Lower<'_> {
     fn prod_tokens(&self, num: &[IrExpr], den: &[IrExpr]) -> TokenStream {
         let n: Vec<TokenStream> = num.iter().map(|x| self.operand(x)).collect();
         let d: Vec<TokenStream> = den.iter().map(|x| self.operand(x)).collect();
-        let numer = join_mul(&n);
+        let numer = match self.lanes {
+            Some(l) if n.is_empty() => {
+                let ty = l.ty;
+                quote!(#ty::splat(1.0_f64))
+            }
+            _ => join_mul(&n),
+        };
         if d.is_empty() {
             return numer;
         }
@@ -309,6 +399,33 @@ impl Lower<'_> {
             .zip(&t)
             .map(|(x, tx)| if atomic(x) { tx.clone() } else { quote!((#tx)) })
             .collect();
+        if self.lanes.is_some() {
+            // the lane methods of the same meaning (every lane computed, then selected)
+            match f {
+                Func::Sign => {
+                    let v = &a[0];
+                    return quote!(#v.sign());
+                }
+                Func::Sat => {
+                    let (v, lo, hi) = (&a[0], &t[1], &t[2]);
+                    return quote!(#v.sat(#lo, #hi));
+                }
+                Func::Ite(c) => {
+                    let m = Ident::new(
+                        match c {
+                            Cmp::Lt => "ite_lt",
+                            Cmp::Le => "ite_le",
+                            Cmp::Gt => "ite_gt",
+                            Cmp::Ge => "ite_ge",
+                        },
+                        Span::call_site(),
+                    );
+                    let (x, y, th, el) = (&a[0], &t[1], &t[2], &t[3]);
+                    return quote!(#x.#m(#y, #th, #el));
+                }
+                _ => {}
+            }
+        }
         match f {
             Func::Abs
             | Func::Sqrt

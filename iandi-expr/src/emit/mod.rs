@@ -65,7 +65,10 @@ mod rewrite;
 
 pub use cost::{cost, cost_of, cost_of_expr, cost_of_with, form_cost, CostFunction, OpCount};
 pub use cse::{program, program_with};
-pub use lower::{binding_latency, fma_split, lower_program, lower_program_fma, Code, FmaSplit};
+pub use lower::{
+    binding_latency, fma_split, lower_program, lower_program_fma, lower_program_lanes, Code,
+    FmaSplit,
+};
 pub use optimise::{optimize, optimize_expr};
 pub use program::{IrExpr, Program};
 
