@@ -18,6 +18,7 @@ use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Through
 use iandi_designs::boost::Boost;
 use iandi_designs::example1::Example1;
 use iandi_designs::visual_servo::VisualServo;
+use iandi_designs::wing_rock::scenarios::throughput_run;
 use iandi_designs::wing_rock::WingRock;
 use iandi_runtime::{solve, Dop853, Dopri5, Method, OdeSystem, Tsit5};
 
@@ -372,8 +373,8 @@ fn sweep(c: &mut Criterion) {
             ))
         })
     });
-    // The same runs through `sweep_solve`: two runs per thread, their stages
-    // interleaved (the same results bit for bit, checked here).
+    // The same runs through `sweep_solve`: four runs per thread side by side on
+    // lanes (the same results bit for bit, checked here).
     let m = Dopri5::new(1e-8, 1e-10);
     assert_eq!(
         sweep_runs(64, &m).to_csv_string(),
@@ -395,27 +396,7 @@ fn sweep(c: &mut Criterion) {
     g.finish();
 }
 
-/// Run `i`'s closed loop and x(0): θ within ±20 % of the true values, random x(0).
-fn draw_run(rng: &mut iandi_runtime::Rng) -> (impl OdeSystem<State = [f64; 8]>, [f64; 8]) {
-    let mut theta = THETA_TRUE;
-    for t in theta.iter_mut() {
-        *t *= 1.0 + rng.range(-0.2, 0.2);
-    }
-    let sys = WingRock::default().closed_loop(theta);
-    let x0 = [
-        rng.range(-0.6, 0.6),
-        rng.range(-0.5, 0.5),
-        0.0,
-        0.0,
-        0.0,
-        0.0,
-        0.0,
-        0.0,
-    ];
-    (sys, x0)
-}
-
-/// [`sweep_runs`] through `sweep_solve` (two runs per thread, stages interleaved).
+/// [`sweep_runs`] through `sweep_solve` (runs side by side on lanes).
 fn sweep_runs_lanes<P: iandi_runtime::Pair54 + Sync>(
     n: usize,
     method: &iandi_runtime::Rk54<P>,
@@ -426,7 +407,7 @@ fn sweep_runs_lanes<P: iandi_runtime::Pair54 + Sync>(
         0.0,
         10.0,
         method,
-        |_i, rng| Ok(draw_run(rng)),
+        |_i, rng| Ok(throughput_run(rng)),
         |_i, _sys, s| Ok(vec![s.x[0].abs()]),
         &["final_abs_x1"],
         false,
@@ -439,7 +420,7 @@ fn sweep_runs<M: Method + Sync>(n: usize, method: &M) -> iandi_runtime::SweepRep
         n,
         7,
         |_i, rng| {
-            let (sys, x0) = draw_run(rng);
+            let (sys, x0) = throughput_run(rng);
             let s = solve(&sys, 0.0, x0, 10.0, method, |_, _| {})?;
             Ok(vec![s.x[0].abs()])
         },

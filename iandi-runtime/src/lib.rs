@@ -17,6 +17,8 @@
 //!   [`Recording`] named by the design.
 //! - [`report`]: the printers of a [`Derivation`] (text, JSON, LaTeX).
 //! - [`dop853`]: [`Dop853`], the order-8 method for tight tolerances.
+//! - [`lanes`]: [`Lanes`] and [`LaneSystem`], many runs stepped side by side
+//!   (what [`sweep_solve`] runs on).
 //!
 //! - [`fma()`]: the fused multiply-add the generated laws are emitted with.
 //!
@@ -32,6 +34,7 @@ mod fma;
 pub mod hybrid;
 pub mod integrate;
 pub mod io;
+pub mod lanes;
 pub mod metrics;
 pub mod plot;
 pub mod plot_channels;
@@ -59,13 +62,14 @@ pub use integrate::{
     DEFAULT_MAX_STEPS,
 };
 pub use io::write_atomic;
+pub use lanes::{LaneSystem, Lanes};
 pub use metrics::MetricError;
 pub use plot::{Figure, Line, Panel, PlotError, Series3, Style};
 pub use record::{RecordError, Recording, MAX_VALUES};
 pub use simulate::{DesignLoop, Final, Sample, Simulation};
 pub use sweep::{
     linspace, sweep, sweep_solve, DesignSweep, DesignSweepReport, DesignSweepSummary, Grid, Rng,
-    Summary, SweepReport, WorstCase,
+    Summary, SweepReport, WorstCase, SWEEP_LANES,
 };
 pub use system::{OdeSystem, State};
 pub use tableau::ButcherTableau;

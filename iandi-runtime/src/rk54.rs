@@ -14,10 +14,11 @@ use crate::integrate::{
     check_budget, check_plant, ends_accessors, negligible, remaining, start_point, validate_span,
     Ends, Method, Solution, Stepper,
 };
+use crate::lanes::{self, LaneSystem, Lanes};
 use crate::system::{OdeSystem, State};
 use crate::tableau::{
-    combine, dopri5_dense_weights, rk_stages2, rk_stages7, tsit5_dense_weights, ButcherTableau,
-    DOPRI5, TSIT5,
+    combine, dopri5_dense_weights, rk_stages7, rk_stages_lanes, tsit5_dense_weights,
+    ButcherTableau, DOPRI5, TSIT5,
 };
 use crate::DEFAULT_MAX_STEPS;
 
@@ -299,17 +300,15 @@ impl<S: State, P: Pair54> Rk54Stepper<S, P> {
         trial: &Trial,
         x_new: S,
     ) -> Option<Result<(), SimError>> {
+        let (err2, finite) = self.error_norm(trial.h, &x_new);
+        self.decide(sys, trial, x_new, err2, finite)
+    }
+
+    /// `(Σ (err_i / sc_i)², finite)` of a trial of size `h` whose stages are in `k`
+    /// and whose end point is `x_new` (`finite`: `x_new` and its `f` are finite).
+    #[inline(always)]
+    fn error_norm(&self, h: f64, x_new: &S) -> (f64, bool) {
         let cfg = self.cfg;
-        let Trial {
-            h,
-            h_prop,
-            t_new,
-            truncated,
-            ..
-        } = *trial;
-        let expo1 = 0.2 - cfg.beta * 0.75;
-        let inv_n = 1.0 / S::DIM.max(1) as f64;
-        self.stats.rhs_evals += 6;
         // Error estimate and finiteness, branch-free so that the loop vectorises: the
         // whole step is one dependency chain, and this sits on it. The sum of squares is
         // summed in four partial sums (not DIM sequential additions).
@@ -350,18 +349,63 @@ impl<S: State, P: Pair54> Rk54Stepper<S, P> {
                 }
             }
         }
-        let err2 = sum4(r2.as_slice());
+        (sum4(r2.as_slice()), finite)
+    }
+
+    /// The step-size controller on a trial's error norm `err2` ([`Self::error_norm`]):
+    /// what [`Self::judge`] returns.
+    #[inline(always)]
+    pub(crate) fn decide<Sys: OdeSystem<State = S>>(
+        &mut self,
+        sys: &Sys,
+        trial: &Trial,
+        x_new: S,
+        err2: f64,
+        finite: bool,
+    ) -> Option<Result<(), SimError>> {
+        match self.control(trial, err2, finite) {
+            Verdict::NonFinite => {
+                self.non_finite = Some((trial.t_new, x_new));
+                None
+            }
+            Verdict::Rejected => {
+                self.non_finite = None;
+                None
+            }
+            Verdict::Accepted => {
+                self.non_finite = None;
+                self.ends.advance(trial.t_new, x_new);
+                self.h_used = trial.h;
+                self.fsal_pending = true;
+                Some(check_plant(sys, trial.t_new, &x_new))
+            }
+        }
+    }
+
+    /// Hairer's PI controller on a trial's error norm `err2`: the next step size and
+    /// the step statistics (the caller moves the stepper on an acceptance).
+    #[inline(always)]
+    pub(crate) fn control(&mut self, trial: &Trial, err2: f64, finite: bool) -> Verdict {
+        let cfg = self.cfg;
+        let Trial {
+            h,
+            h_prop,
+            truncated,
+            ..
+        } = *trial;
+        let expo1 = 0.2 - cfg.beta * 0.75;
+        let inv_n = 1.0 / S::DIM.max(1) as f64;
+        self.stats.rhs_evals += 6;
         if !finite {
             self.stats.rejected += 1;
-            self.non_finite = Some((t_new, x_new));
             self.h = h * 0.1;
             self.last_rejected = true;
-            return None;
+            return Verdict::NonFinite;
         }
-        // Hairer's PI controller: h_new = h / fac, fac = err^expo1 / facold^beta / safety,
-        // clamped to [1/fac_max, 1/fac_min]. Evaluated as the growth factor 1/fac with
-        // one ln and one exp (ln err = ½ ln(err²/n): no sqrt, no powf, no division on
-        // the step's dependency chain; two powf calls were 15 % of a 10 s wing-rock run).
+        // h_new = h / fac, fac = err^expo1 / facold^beta / safety, clamped to
+        // [1/fac_max, 1/fac_min]. Evaluated as the growth factor 1/fac with one ln and
+        // one exp (ln err = ½ ln(err²/n): no sqrt, no powf, no division on the step's
+        // dependency chain; two powf calls were 15 % of a 10 s wing-rock run).
         let ln_err = 0.5 * (err2 * inv_n).ln();
         if ln_err <= 0.0 {
             let grow = (cfg.safety * (cfg.beta * self.ln_facold - expo1 * ln_err).exp())
@@ -376,19 +420,25 @@ impl<S: State, P: Pair54> Rk54Stepper<S, P> {
             }
             self.h = hnew.min(cfg.hmax);
             self.last_rejected = false;
-            self.non_finite = None;
             self.stats.accepted += 1;
-            self.ends.advance(t_new, x_new);
-            self.h_used = h;
-            self.fsal_pending = true;
-            return Some(check_plant(sys, t_new, &x_new));
+            return Verdict::Accepted;
         }
         self.stats.rejected += 1;
         self.h = h * (cfg.safety * (-expo1 * ln_err).exp()).max(cfg.fac_min);
         self.last_rejected = true;
-        self.non_finite = None;
-        None
+        Verdict::Rejected
     }
+}
+
+/// What [`Rk54Stepper::control`] made of a trial.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Verdict {
+    /// Accepted: the stepper moves to the trial's end.
+    Accepted,
+    /// Rejected for its error: a smaller step is proposed.
+    Rejected,
+    /// Rejected for non-finite values: a step ten times smaller is proposed.
+    NonFinite,
 }
 
 impl<S: State, P: Pair54> Stepper<S> for Rk54Stepper<S, P> {
@@ -451,7 +501,10 @@ impl<S: State, P: Pair54> Stepper<S> for Rk54Stepper<S, P> {
 }
 
 /// One run of a [`solve_lanes`] queue: its index, system and stepper, and the time
-/// left to its stop while a step is begun but not yet accepted.
+/// left to its stop while a step is begun but not yet accepted. The stepper keeps
+/// the run's time, step size, controller state and statistics, and its `x`; its
+/// stages and the previous step's end (the dense output) are not kept: the lanes
+/// hold the stages.
 struct Lane<Sys: OdeSystem, P: Pair54> {
     idx: usize,
     sys: Sys,
@@ -465,102 +518,206 @@ enum Next {
     Finished(Result<(), SimError>),
 }
 
-/// Runs `jobs` (each `(index, system, x(t0))`, all from `t0` to `t1`) on `method`, two
-/// at a time with the stages of their trial steps interleaved ([`rk_stages2`]), and
-/// hands `done(index, &system, result)` exactly what
-/// `solve(&system, t0, x0, t1, method, |_, _| {})` returns for that run: each lane
+/// Runs `jobs` (each `(index, system, x(t0))`, all from `t0` to `t1`) on `method`, `W`
+/// at a time, one lane a run ([`LaneSystem`]): the stage points, right-hand sides and
+/// error norms of the `W` trial steps are computed on [`Lanes`], the step-size
+/// controller of each run on its own. Hands `done(index, &system, result)` exactly
+/// what `solve(&system, t0, x0, t1, method, |_, _| {})` returns for that run: each lane
 /// takes the same steps with the same arithmetic as a lone run. A lane whose run ends
-/// takes the next job; runs end in any order.
-///
-/// Why: one step is a single dependency chain through six right-hand sides, so two
-/// independent chains side by side might fill a core better than one. Measured so far
-/// (`BENCHMARKS.md` section 5, wing rock): no gain beyond the run-to-run spread.
-pub(crate) fn solve_lanes<Sys, P, I, F>(
+/// takes the next job; runs end in any order. While fewer than `W` runs are left, the
+/// empty lanes repeat a running one and their results are dropped.
+pub(crate) fn solve_lanes<const W: usize, const N: usize, Sys, P, I, F>(
     method: &Rk54<P>,
     t0: f64,
     t1: f64,
     mut jobs: I,
     mut done: F,
 ) where
-    Sys: OdeSystem,
+    Sys: LaneSystem<N>,
     P: Pair54,
-    I: Iterator<Item = (usize, Sys, Sys::State)>,
-    F: FnMut(usize, &Sys, Result<Solution<Sys::State>, SimError>),
+    I: Iterator<Item = (usize, Sys, [f64; N])>,
+    F: FnMut(usize, &Sys, Result<Solution<[f64; N]>, SimError>),
 {
-    let mut lanes: [Option<Lane<Sys, P>>; 2] = [None, None];
+    let mut slots: [Option<Lane<Sys, P>>; W] = core::array::from_fn(|_| None);
+    let mut params: Option<Sys::Params<W>> = None;
+    // Where each lane's run is (`x`) and the stages of its trial (`k[j][i]`: entry `i`
+    // of stage `j`; `k[0]` is `f` at `x`), kept on lanes between trials. A lane's
+    // stepper keeps its time, step size, controller and statistics, and its `x` (for
+    // errors and the solution) is written on each acceptance; its `k` is not used.
+    let mut x = [Lanes::splat(0.0); N];
+    let mut k = [[Lanes::splat(0.0); N]; 7];
     loop {
-        let ta = next_trial(&mut lanes[0], method, t0, t1, &mut jobs, &mut done);
-        let tb = next_trial(&mut lanes[1], method, t0, t1, &mut jobs, &mut done);
-        let [la, lb] = &mut lanes;
-        match (ta, tb, la.as_mut(), lb.as_mut()) {
-            (Some(ta), Some(tb), Some(a), Some(b)) => {
-                let [xa, xb] = rk_stages2(
-                    [&a.sys, &b.sys],
-                    &P::TABLEAU,
-                    [ta.t, tb.t],
-                    [ta.t_new, tb.t_new],
-                    [&a.st.ends.x, &b.st.ends.x],
-                    [ta.h, tb.h],
-                    [&mut a.st.k, &mut b.st.k],
-                );
-                judged(&mut lanes[0], &ta, xa, &mut done);
-                judged(&mut lanes[1], &tb, xb, &mut done);
+        let mut trials: [Option<Trial>; W] = [None; W];
+        let mut entered = false;
+        for (l, (slot, trial)) in slots.iter_mut().zip(trials.iter_mut()).enumerate() {
+            let before = slot.as_ref().map(|lane| lane.idx);
+            *trial = next_trial(slot, method, t0, t1, &mut jobs, &mut done);
+            if let Some(lane) = slot.as_ref() {
+                if Some(lane.idx) != before {
+                    // a new run: its start point and f there into lane `l`
+                    entered = true;
+                    for i in 0..N {
+                        x[i].0[l] = lane.st.ends.x[i];
+                        k[0][i].0[l] = lane.st.k[0][i];
+                    }
+                }
             }
-            (Some(tr), _, Some(_), _) => alone(&mut lanes[0], &tr, &mut done),
-            (_, Some(tr), _, Some(_)) => alone(&mut lanes[1], &tr, &mut done),
-            _ => return,
+        }
+        let Some(first) = trials.iter().position(Option::is_some) else {
+            return;
+        };
+        // An empty lane (no trial) computes a copy of lane `first`.
+        let mut src = [first; W];
+        let (mut t, mut t_new, mut h) = ([0.0; W], [0.0; W], [0.0; W]);
+        for l in 0..W {
+            let Some(tr) = trials[l].or(trials[first]) else {
+                return;
+            };
+            if trials[l].is_some() {
+                src[l] = l;
+            } else {
+                for i in 0..N {
+                    x[i].0[l] = x[i].0[first];
+                    k[0][i].0[l] = k[0][i].0[first];
+                }
+            }
+            (t[l], t_new[l], h[l]) = (tr.t, tr.t_new, tr.h);
+        }
+        let Some(runs) = lane_refs(&slots, &src) else {
+            return;
+        };
+        let sys = runs.map(|lane| &lane.sys);
+        if entered || params.is_none() {
+            params = Some(Sys::lane_params(sys));
+        }
+        let Some(p) = params.as_ref() else {
+            return;
+        };
+        let h = Lanes(h);
+        let x_new = rk_stages_lanes(p, sys, &P::TABLEAU, Lanes(t), Lanes(t_new), &x, h, &mut k);
+        let (err2, finite) = error_norm_lanes::<W, N, P>(&method_tols(method), h, &x, &x_new, &k);
+        let mut accepted = [false; W];
+        for l in 0..W {
+            let Some(trial) = trials[l] else { continue };
+            let Some(lane) = slots[l].as_mut() else {
+                continue;
+            };
+            let st = &mut lane.st;
+            let checked = match st.control(&trial, err2[l], finite[l]) {
+                Verdict::NonFinite => {
+                    st.non_finite = Some((trial.t_new, lanes::lane(&x_new, l)));
+                    continue;
+                }
+                Verdict::Rejected => {
+                    st.non_finite = None;
+                    continue;
+                }
+                Verdict::Accepted => {
+                    st.non_finite = None;
+                    st.ends.t = trial.t_new;
+                    st.ends.x = lanes::lane(&x_new, l);
+                    accepted[l] = true;
+                    lane.remaining = None;
+                    check_plant(&lane.sys, trial.t_new, &st.ends.x)
+                }
+            };
+            if let Err(e) = checked {
+                if let Some(gone) = slots[l].take() {
+                    done(gone.idx, &gone.sys, Err(e));
+                }
+            }
+        }
+        // Accepted lanes move to their trial's end, and f there (the last stage) is
+        // the next trial's first (FSAL). Usually every lane is accepted: then whole
+        // vectors move (a lane written alone and then read in a vector stalls the load).
+        if accepted.iter().all(|&a| a) {
+            x = x_new;
+            k[0] = k[6];
+        } else {
+            for l in (0..W).filter(|&l| accepted[l]) {
+                for i in 0..N {
+                    x[i].0[l] = x_new[i].0[l];
+                    k[0][i].0[l] = k[6][i].0[l];
+                }
+            }
         }
     }
 }
 
-/// One lane's trial step when the other lane has none: its stages, then the judgement.
+/// The lane of each `src[l]`, or `None` if one is empty.
 #[inline(always)]
-fn alone<Sys, P, F>(slot: &mut Option<Lane<Sys, P>>, trial: &Trial, done: &mut F)
-where
-    Sys: OdeSystem,
-    P: Pair54,
-    F: FnMut(usize, &Sys, Result<Solution<Sys::State>, SimError>),
-{
-    let Some(l) = slot.as_mut() else {
-        return;
-    };
-    let x_new = rk_stages7(
-        &l.sys,
-        &P::TABLEAU,
-        trial.t,
-        trial.t_new,
-        &l.st.ends.x,
-        trial.h,
-        &mut l.st.k,
-    );
-    judged(slot, trial, x_new, done);
+fn lane_refs<'s, const W: usize, Sys: OdeSystem, P: Pair54>(
+    slots: &'s [Option<Lane<Sys, P>>; W],
+    src: &[usize; W],
+) -> Option<[&'s Lane<Sys, P>; W]> {
+    let mut out: [Option<&Lane<Sys, P>>; W] = [None; W];
+    for (o, &s) in out.iter_mut().zip(src) {
+        *o = Some(slots[s].as_ref()?);
+    }
+    Some(out.map(|o| o.expect("filled above")))
 }
 
-/// Judges the trial of the lane in `slot` (its stages computed, ending at `x_new`);
-/// a lane whose run failed is handed to `done` and emptied.
+/// `(atol, rtol)` of `method`.
 #[inline(always)]
-fn judged<Sys, P, F>(
-    slot: &mut Option<Lane<Sys, P>>,
-    trial: &Trial,
-    x_new: Sys::State,
-    done: &mut F,
-) where
-    Sys: OdeSystem,
-    P: Pair54,
-    F: FnMut(usize, &Sys, Result<Solution<Sys::State>, SimError>),
-{
-    let Some(lane) = slot.as_mut() else {
-        return;
-    };
-    match lane.st.judge(&lane.sys, trial, x_new) {
-        None => {}
-        Some(Ok(())) => lane.remaining = None,
-        Some(Err(e)) => {
-            if let Some(l) = slot.take() {
-                done(l.idx, &l.sys, Err(e));
+fn method_tols<P: Pair54>(method: &Rk54<P>) -> (f64, f64) {
+    (method.atol, method.rtol)
+}
+
+/// [`Rk54Stepper::error_norm`] of `W` trials at once (sizes `h`, from `x` to `x_new`,
+/// stages `k`): lane `l` of each result is bit for bit that of lane `l` alone.
+#[inline(always)]
+fn error_norm_lanes<const W: usize, const N: usize, P: Pair54>(
+    (atol, rtol): &(f64, f64),
+    h: Lanes<W>,
+    x: &[Lanes<W>; N],
+    x_new: &[Lanes<W>; N],
+    k: &[[Lanes<W>; N]; 7],
+) -> ([f64; W], [bool; W]) {
+    let (atol_l, rtol_l) = (Lanes::splat(*atol), Lanes::splat(*rtol));
+    let zero = Lanes::splat(0.0);
+    let mut nonfinite = zero;
+    let mut r2 = [zero; N];
+    for (i, ri) in r2.iter_mut().enumerate() {
+        let mut e = Lanes::splat(0.0);
+        for (j, ej) in P::TABLEAU.e.iter().enumerate() {
+            if *ej != 0.0 {
+                e = lanes::fma(Lanes::splat(*ej), k[j][i], e);
             }
         }
+        let e = e * h;
+        let sc = atol_l + rtol_l * x[i].abs().max(x_new[i].abs());
+        let r = if *atol > 0.0 {
+            e / sc
+        } else {
+            Lanes::from_fn(|l| {
+                let (e, sc) = (e.0[l], sc.0[l]);
+                let r = if sc > 0.0 { e / sc } else { e * f64::INFINITY };
+                if e == 0.0 {
+                    0.0
+                } else {
+                    r
+                }
+            })
+        };
+        *ri = r * r;
+        // `v · 0` is 0 for a finite `v` and NaN otherwise: the sum stays 0 exactly
+        // where every entry of the lane is finite
+        nonfinite = nonfinite + x_new[i] * zero + k[6][i] * zero;
     }
+    let finite = nonfinite.0.map(|v| v == 0.0);
+    // `sum4` lane by lane: four partial sums over the entries, `(s0 + s1) + (s2 + s3)`.
+    let mut acc = [Lanes::splat(0.0); 4];
+    let chunks = r2.chunks_exact(4);
+    let rest = chunks.remainder();
+    for c in chunks {
+        for (a, v) in acc.iter_mut().zip(c) {
+            *a = *a + *v;
+        }
+    }
+    for (a, v) in acc.iter_mut().zip(rest) {
+        *a = *a + *v;
+    }
+    (((acc[0] + acc[1]) + (acc[2] + acc[3])).0, finite)
 }
 
 /// The next trial of the lane in `slot`, filling it from `jobs` while it is empty and

@@ -260,21 +260,30 @@ where
     }
 }
 
-/// Runs per rayon task in [`sweep_solve`]: enough that the two lanes of a task stay
+/// Runs per rayon task in [`sweep_solve`]: enough that the lanes of a task stay
 /// full most of the time, few enough that the tasks balance over the cores.
-const LANE_CHUNK: usize = 16;
+const LANE_CHUNK: usize = 32;
+
+/// Runs stepped side by side on each thread in [`sweep_solve`]: one vector register
+/// of `f64` (four with AVX, e.g. `-C target-cpu=native` on x86-64 since Sandy Bridge).
+#[cfg(target_feature = "avx")]
+pub const SWEEP_LANES: usize = 4;
+/// Runs stepped side by side on each thread in [`sweep_solve`]: one vector register
+/// of `f64` (two with SSE2, the baseline of x86-64).
+#[cfg(not(target_feature = "avx"))]
+pub const SWEEP_LANES: usize = 2;
 
 /// A [`sweep`] whose runs are all `solve(&sys, t0, x0, t1, method, |_, _| {})` on a
-/// 5(4) pair ([`Dopri5`](crate::Dopri5), [`Tsit5`](crate::Tsit5)), run two at a time on
-/// each thread with their stages interleaved: the same results bit for bit as
-/// [`sweep`] with that closure.
+/// 5(4) pair ([`Dopri5`](crate::Dopri5), [`Tsit5`](crate::Tsit5)), run
+/// [`SWEEP_LANES`] at a time on each thread, one [`Lanes`](crate::Lanes) lane a run
+/// ([`LaneSystem`]): the same results bit for bit as [`sweep`] with that closure, in
+/// less time (BENCHMARKS.md, section 5, has the wing-rock numbers).
 ///
-/// The idea is that one step is a dependency chain, so two runs side by side
-/// could overlap their chains. Measured on the wing-rock sweep (BENCHMARKS.md,
-/// section 5) it is **not faster** than [`sweep`] over [`solve`](crate::solve):
-/// the same instructions per run and times within the run-to-run spread (a
-/// lone run already keeps the core busy, above two instructions per cycle).
-/// Use [`sweep`] unless a measurement on your machine says otherwise.
+/// Each stage of the method computes the stage points, the right-hand sides and the
+/// error norms of the runs together, with one vector instruction per operation where
+/// the target has them; each run keeps its own time, step size and controller, so
+/// runs that need more steps simply take more. Every closed loop `design!`
+/// generates (`<Name>Loop`) is a [`LaneSystem`].
 ///
 /// `setup(index, rng)` draws run `index`'s system and initial state from
 /// [`Rng::for_run`]`(seed, index)`; `finish(index, &sys, &solution)` makes its metrics.
@@ -282,12 +291,22 @@ const LANE_CHUNK: usize = 16;
 /// wrong number of values is recorded as failed, as in [`sweep`].
 ///
 /// ```
-/// use iandi_runtime::{solve, sweep, sweep_solve, Dopri5, OdeSystem};
+/// use iandi_runtime::{solve, sweep, sweep_solve, Dopri5, Lanes, LaneSystem, OdeSystem};
 ///
 /// struct Decay(f64);
 /// impl OdeSystem for Decay {
 ///     type State = [f64; 1];
 ///     fn rhs(&self, _t: f64, x: &[f64; 1], dx: &mut [f64; 1]) { dx[0] = -self.0 * x[0]; }
+/// }
+/// impl LaneSystem<1> for Decay {
+///     type Params<const W: usize> = Lanes<W>;
+///     fn lane_params<const W: usize>(runs: [&Self; W]) -> Lanes<W> {
+///         Lanes::from_fn(|l| runs[l].0)
+///     }
+///     fn rhs_lanes<const W: usize>(a: &Lanes<W>, _: [&Self; W], _t: Lanes<W>,
+///                                  x: &[Lanes<W>; 1]) -> [Lanes<W>; 1] {
+///         [-*a * x[0]]
+///     }
 /// }
 /// let m = Dopri5::new(1e-8, 1e-10);
 /// let fast = sweep_solve(100, 42, 0.0, 1.0, &m,
@@ -301,7 +320,7 @@ const LANE_CHUNK: usize = 16;
 /// assert_eq!(fast.to_csv_string(), plain.to_csv_string());
 /// ```
 #[allow(clippy::too_many_arguments)]
-pub fn sweep_solve<Sys, P, Setup, Finish>(
+pub fn sweep_solve<const N: usize, Sys, P, Setup, Finish>(
     n_runs: usize,
     seed: u64,
     t0: f64,
@@ -313,10 +332,10 @@ pub fn sweep_solve<Sys, P, Setup, Finish>(
     progress: bool,
 ) -> SweepReport
 where
-    Sys: crate::OdeSystem,
+    Sys: crate::LaneSystem<N>,
     P: crate::Pair54 + Sync,
-    Setup: Fn(usize, &mut Rng) -> Result<(Sys, Sys::State), SimError> + Sync,
-    Finish: Fn(usize, &Sys, &crate::Solution<Sys::State>) -> Result<Vec<f64>, SimError> + Sync,
+    Setup: Fn(usize, &mut Rng) -> Result<(Sys, [f64; N]), SimError> + Sync,
+    Finish: Fn(usize, &Sys, &crate::Solution<[f64; N]>) -> Result<Vec<f64>, SimError> + Sync,
 {
     let start = Instant::now();
     let pb = progress_bar(n_runs, progress);
@@ -339,13 +358,19 @@ where
                     }
                 }
             });
-            crate::rk54::solve_lanes(method, t0, t1, jobs, |i, sys, sol| {
-                let r = sol
-                    .and_then(|sol| finish(i, sys, &sol))
-                    .and_then(|v| checked_width(i, v, width));
-                out[i - lo] = Some(r);
-                pb.inc(1);
-            });
+            crate::rk54::solve_lanes::<SWEEP_LANES, N, _, _, _, _>(
+                method,
+                t0,
+                t1,
+                jobs,
+                |i, sys, sol| {
+                    let r = sol
+                        .and_then(|sol| finish(i, sys, &sol))
+                        .and_then(|v| checked_width(i, v, width));
+                    out[i - lo] = Some(r);
+                    pb.inc(1);
+                },
+            );
             for (i, e) in failed_setup {
                 out[i - lo] = Some(Err(e));
                 pb.inc(1);

@@ -5,6 +5,7 @@
 //! steppers in [`crate::integrate`] differ only in step-size control and dense
 //! output.
 
+use crate::lanes::{LaneSystem, Lanes};
 use crate::system::{OdeSystem, State};
 
 /// An explicit Runge–Kutta method with `S` stages.
@@ -313,38 +314,38 @@ pub(crate) fn rk_stages7<Sys: OdeSystem>(
     xi
 }
 
-/// [`rk_stages`] of two independent steps of a seven-stage method (two systems of
-/// one type, each with its own `t`, `x`, `h` and stages), stage by stage in turn: each
-/// step is one dependency chain through its right-hand sides, so a core that runs the
-/// two chains side by side overlaps the latency of one with the other. Each lane
-/// computes exactly what [`rk_stages`] computes for it alone. The six stages are
-/// written out (not a loop) so that every coefficient is a constant after inlining.
+/// [`rk_stages`] of `W` independent steps of a seven-stage method at once, one lane a
+/// run ([`LaneSystem`]): each run has its own `t`, `x`, `h` and stages `k` (entry `i`
+/// of stage `j` is `k[j][i]`, `k[0]` given). Lane `l` computes exactly what
+/// [`rk_stages`] computes for run `l` alone. The six stages are written out (not a
+/// loop) so that every coefficient is a constant after inlining.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn rk_stages2<Sys: OdeSystem>(
-    sys: [&Sys; 2],
+pub(crate) fn rk_stages_lanes<const W: usize, const N: usize, Sys: LaneSystem<N>>(
+    params: &Sys::Params<W>,
+    runs: [&Sys; W],
     tab: &ButcherTableau<7>,
-    t: [f64; 2],
-    t_new: [f64; 2],
-    x: [&Sys::State; 2],
-    h: [f64; 2],
-    k: [&mut [Sys::State; 7]; 2],
-) -> [Sys::State; 2] {
-    let [ka, kb] = k;
-    let mut xi: [Sys::State; 2];
+    t: Lanes<W>,
+    t_new: Lanes<W>,
+    x: &[Lanes<W>; N],
+    h: Lanes<W>,
+    k: &mut [[Lanes<W>; N]; 7],
+) -> [Lanes<W>; N] {
+    let mut xi: [Lanes<W>; N];
     macro_rules! stages {
         ($($i:literal)*) => {$(
-            xi = [
-                stage_point::<Sys::State, 7>(tab, $i, x[0], h[0], ka),
-                stage_point::<Sys::State, 7>(tab, $i, x[1], h[1], kb),
-            ];
-            let (ta, tb) = if tab.c[$i] == 1.0 {
-                (t_new[0], t_new[1])
-            } else {
-                (t[0] + tab.c[$i] * h[0], t[1] + tab.c[$i] * h[1])
-            };
-            sys[0].rhs(ta, &xi[0], &mut ka[$i]);
-            sys[1].rhs(tb, &xi[1], &mut kb[$i]);
+            xi = *x;
+            for (j, kj) in k.iter().enumerate().take($i) {
+                let a = tab.a[$i][j];
+                if a != 0.0 {
+                    let ha = h * Lanes::splat(a);
+                    for (xv, kv) in xi.iter_mut().zip(kj) {
+                        *xv = crate::lanes::fma(ha, *kv, *xv);
+                    }
+                }
+            }
+            let ti = if tab.c[$i] == 1.0 { t_new } else { t + Lanes::splat(tab.c[$i]) * h };
+            k[$i] = Sys::rhs_lanes(params, runs, ti, &xi);
         )*};
     }
     stages!(1 2 3 4 5 6);

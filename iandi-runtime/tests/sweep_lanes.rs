@@ -1,9 +1,10 @@
-//! `sweep_solve` (two runs per thread, stages interleaved) gives what `sweep` over
+//! `sweep_solve` (runs stepped side by side on lanes) gives what `sweep` over
 //! `solve` gives, bit for bit: the same final states, step statistics and failures,
 //! whatever order the runs end in.
 
 use iandi_runtime::{
-    solve, sweep, sweep_solve, Dopri5, OdeSystem, Pair54, Rk54, Rng, SimError, Solution, Tsit5,
+    solve, sweep, sweep_solve, Dopri5, LaneSystem, Lanes, OdeSystem, Pair54, Rk54, Rng, SimError,
+    Solution, Tsit5,
 };
 
 /// A damped oscillator with a drawn stiffness, an optional blow-up `ẋ += c·x³` (the
@@ -33,6 +34,35 @@ impl OdeSystem for Osc {
         } else {
             Ok(())
         }
+    }
+}
+
+/// `Osc`'s parameters on lanes.
+struct OscLanes<const W: usize> {
+    k: Lanes<W>,
+    cubic: Lanes<W>,
+    nan_above: Lanes<W>,
+}
+
+/// The same right-hand side written on `Lanes`, the NaN branch lane by lane.
+impl LaneSystem<2> for Osc {
+    type Params<const W: usize> = OscLanes<W>;
+    fn lane_params<const W: usize>(runs: [&Self; W]) -> OscLanes<W> {
+        OscLanes {
+            k: Lanes::from_fn(|l| runs[l].k),
+            cubic: Lanes::from_fn(|l| runs[l].cubic),
+            nan_above: Lanes::from_fn(|l| runs[l].nan_above),
+        }
+    }
+    fn rhs_lanes<const W: usize>(
+        p: &OscLanes<W>,
+        _runs: [&Self; W],
+        _t: Lanes<W>,
+        x: &[Lanes<W>; 2],
+    ) -> [Lanes<W>; 2] {
+        let d1 = -p.k * x[0] - Lanes::splat(0.2) * x[1] + p.cubic * x[0] * x[0] * x[0];
+        let nan = Lanes::splat(f64::NAN);
+        [x[1], p.nan_above.ite_lt(x[0].abs(), nan, d1)]
     }
 }
 

@@ -116,6 +116,15 @@ pub const SWEEP: Sweep = Sweep::new(
     monte_carlo_part,
 );
 
+/// One run of the throughput sweep (`benches/paper.rs`, `examples/sweep_lanes.rs`):
+/// the I&I closed loop with each θ_i scaled by `1 + U(−0.2, 0.2)`, and its initial
+/// state `x1(0) ∈ [−0.6, 0.6]`, `x2(0) ∈ [−0.5, 0.5]`, the rest zero.
+pub fn throughput_run(rng: &mut Rng) -> (super::WingRockLoop, [f64; 8]) {
+    let s = draw(rng);
+    let x0 = [s.x0[0], s.x0[1], s.x0[2], 0.0, 0.0, 0.0, 0.0, 0.0];
+    (WingRock::default().closed_loop(s.theta), x0)
+}
+
 /// One Monte-Carlo draw: `x1(0) ∈ [−0.6, 0.6]`, `x2(0) ∈ [−0.5, 0.5]`,
 /// `x3(0) = 0`, and each nonzero θ_i scaled by `1 + U(−0.2, 0.2)`.
 pub fn draw(rng: &mut Rng) -> Setup {

@@ -14,6 +14,9 @@ pub(super) struct Bodies {
     pub plant: TokenStream,
     pub zdot: TokenStream,
     pub closed_loop: TokenStream,
+    /// β and the closed loop on lanes (`LaneSystem::rhs_lanes`).
+    pub lanes_beta: TokenStream,
+    pub lanes_closed_loop: TokenStream,
     pub manifold: TokenStream,
     pub outputs: TokenStream,
     pub bound_bindings: Vec<TokenStream>,
@@ -28,12 +31,16 @@ impl Bodies {
         let flat = |v: &[(String, Vec<iandi_expr::Id>)]| -> Vec<iandi_expr::Id> {
             v.iter().flat_map(|(_, v)| v.iter().copied()).collect()
         };
-        let beta = lo.block(&x.beta, &envs.with_y);
+        let beta_program = crate::program::beta_program(x);
+        let beta = lo.lower(&beta_program, &envs.with_y);
         let control = lo.block(&x.control, &envs.with_ye);
         let update = lo.block(&x.w, &envs.with_yeu);
         let plant = lo.block(&x.plant, &envs.plant);
         let zdot = lo.block(&x.zdot, &envs.zdot);
-        let closed_loop = lo.lower(&closed_loop::program(x), &envs.closed);
+        let closed_program = closed_loop::program(x);
+        let closed_loop = lo.lower(&closed_program, &envs.closed);
+        let lanes_beta = lo.lower_lanes(&beta_program, &envs.lanes_with_y);
+        let lanes_closed_loop = lo.lower_lanes(&closed_program, &envs.lanes_closed);
         let manifold = lo.block(&flat(&x.manifolds), &envs.with_ye);
         let outputs = lo.block(&flat(&x.outputs), &envs.with_yeu);
         let missing = lo.missing();
@@ -48,6 +55,8 @@ impl Bodies {
             plant,
             zdot,
             closed_loop,
+            lanes_beta,
+            lanes_closed_loop,
             manifold,
             outputs,
             bound_bindings,

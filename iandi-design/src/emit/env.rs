@@ -28,6 +28,10 @@ pub(super) struct Envs {
     pub zdot: Env,
     /// + estimates `__e[i]` (closed loop).
     pub closed: Env,
+    /// [`Envs::with_y`] on lanes: parameters read `__p.k` (`<Name>Lanes`).
+    pub lanes_with_y: Env,
+    /// [`Envs::closed`] on lanes.
+    pub lanes_closed: Env,
 }
 
 /// The tokens generated code reads a slot through.
@@ -59,6 +63,23 @@ fn env(x: &Derived, l: &Layout) -> Env {
         .collect()
 }
 
+/// [`env`] of the lane right-hand side: a parameter is the field of the same name of
+/// `__p`, the runs' parameters on lanes; every other slot reads as in [`env`].
+fn lane_env(x: &Derived, l: &Layout) -> Env {
+    l.iter()
+        .map(|(name, &s)| {
+            let t = match s {
+                Slot::Param(i) => {
+                    let f = Ident::new(&x.parameters[i].name, Span::call_site());
+                    quote!(__p.#f)
+                }
+                other => slot_tokens(x, other),
+            };
+            (name.clone(), t)
+        })
+        .collect()
+}
+
 impl Envs {
     pub fn new(x: &Derived) -> Envs {
         let l = Layouts::new(x);
@@ -70,6 +91,8 @@ impl Envs {
             plant: env(x, &l.plant),
             zdot: env(x, &l.zdot),
             closed: env(x, &l.closed),
+            lanes_with_y: lane_env(x, &l.with_y),
+            lanes_closed: lane_env(x, &l.closed),
         }
     }
 }

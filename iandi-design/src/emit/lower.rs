@@ -1,7 +1,7 @@
 //! Lowering laws to tokens under an environment (symbol → tokens).
 
 use super::env::Env;
-use iandi_expr::emit::{emit_block_fma, lower_program_fma, Code, Program};
+use iandi_expr::emit::{emit_block_fma, lower_program_fma, lower_program_lanes, Code, Program};
 use iandi_expr::{Ctx, Id};
 use proc_macro2::TokenStream;
 use quote::quote;
@@ -13,6 +13,9 @@ pub(super) struct Lowerer<'a> {
     cx: &'a Ctx,
     /// The runtime's fused multiply-add (`<runtime>::fma`).
     fma: TokenStream,
+    /// Its lane form (`<runtime>::lanes::fma`) and the lane type (`<runtime>::Lanes::<W>`).
+    lanes_fma: TokenStream,
+    lanes: TokenStream,
     missing: RefCell<Vec<String>>,
 }
 
@@ -21,6 +24,8 @@ impl<'a> Lowerer<'a> {
         Lowerer {
             cx,
             fma: quote!(#krate::fma),
+            lanes_fma: quote!(#krate::lanes::fma),
+            lanes: quote!(#krate::Lanes::<W>),
             missing: RefCell::new(Vec::new()),
         }
     }
@@ -44,6 +49,19 @@ impl<'a> Lowerer<'a> {
     /// `bindings; [outputs]` for a program under `env`.
     pub fn lower(&self, program: &Program, env: &Env) -> TokenStream {
         let code = lower_program_fma(program, &|name: &str| self.sym(env, name), &self.fma);
+        array(&code)
+    }
+
+    /// [`Lowerer::lower`] on lanes (`Lanes::<W>` of the runtime, `W` a const
+    /// generic in scope): lane `l` computes what the `f64` code computes.
+    pub fn lower_lanes(&self, program: &Program, env: &Env) -> TokenStream {
+        let code = lower_program_lanes(
+            program,
+            &|name: &str| self.sym(env, name),
+            &self.fma,
+            &self.lanes_fma,
+            &self.lanes,
+        );
         array(&code)
     }
 

@@ -1,5 +1,6 @@
 //! Code generation: the API of docs/ARCHITECTURE.md §3 (struct, consts, pure
-//! array methods, `Design` impl, `<Name>Loop`, `&'static Derivation`).
+//! array methods, `Design` impl, `<Name>Loop` and its `LaneSystem` impl,
+//! `&'static Derivation`).
 //!
 //! The emitter only chooses and prints: the laws, the closed-loop candidates
 //! and the verdicts come from [`Derived`]. Bodies come from the expression
@@ -14,6 +15,7 @@ mod design_impl;
 mod env;
 mod fields;
 mod gen;
+mod lanes;
 mod literal;
 mod lower;
 mod methods;
@@ -46,20 +48,15 @@ pub fn emit(d: &Design, x: &Derived) -> TokenStream {
     let loop_methods = g.loop_methods(&bodies);
     let design_impl = g.design_impl();
     let loop_type = g.loop_type();
+    let lane_system = g.lane_system(&bodies);
     let name = &g.name;
     let derivation_fn = &derivation.function;
     let warning = unstable_warning(d, x);
+    let allow = allow_generated();
     quote! {
         #ty
 
-        #[allow(
-            non_snake_case,
-            unused_variables,
-            unused_parens,
-            clippy::all,
-            clippy::pedantic,
-            clippy::nursery
-        )]
+        #allow
         impl #name {
             #warning
             #consts
@@ -71,6 +68,22 @@ pub fn emit(d: &Design, x: &Derived) -> TokenStream {
 
         #design_impl
         #loop_type
+        #lane_system
+    }
+}
+
+/// The lints generated impls are exempt from (the laws are printed mechanically:
+/// symbol names as written, every operand parenthesised, arguments a method may not read).
+fn allow_generated() -> TokenStream {
+    quote! {
+        #[allow(
+            non_snake_case,
+            unused_variables,
+            unused_parens,
+            clippy::all,
+            clippy::pedantic,
+            clippy::nursery
+        )]
     }
 }
 
