@@ -1,6 +1,6 @@
 //! A user's crate outside the workspace (`tests/user-crate/`, a path
 //! dependency on the facade and nothing else) builds and runs: `design!` finds
-//! the runtime from the user's manifest. Debug build, offline, in its own
+//! the runtime from the user's manifest, and its closed loop sweeps on lanes. Debug build, offline, in its own
 //! target directory under this workspace's `target/`.
 
 use std::process::Command;
@@ -38,6 +38,12 @@ fn a_crate_depending_only_on_the_facade_builds_and_runs() {
     assert_eq!(
         lines.next(),
         Some("channels: t,x,theta_hat,theta_est,z,u"),
+        "{stdout}"
+    );
+    // the design's closed loop is a LaneSystem through the facade's paths
+    assert_eq!(
+        lines.next(),
+        Some("lanes: 50 runs, same as one at a time: true"),
         "{stdout}"
     );
 }
