@@ -84,6 +84,19 @@ macro_rules! lane_methods {
     )*};
 }
 
+/// A lane-by-lane method of two values: `f64`'s method of the same name on each
+/// pair of lanes.
+macro_rules! lane_binary_methods {
+    ($($(#[$doc:meta])* $name:ident),* $(,)?) => {$(
+        $(#[$doc])*
+        #[inline(always)]
+        #[must_use]
+        pub fn $name(self, other: Self) -> Self {
+            self.zip(other, f64::$name)
+        }
+    )*};
+}
+
 impl<const W: usize> Lanes<W> {
     /// Every lane `v`.
     #[inline(always)]
@@ -175,32 +188,15 @@ impl<const W: usize> Lanes<W> {
         }
     }
 
-    /// `xʸ` ([`f64::powf`] on each lane).
-    #[inline(always)]
-    #[must_use]
-    pub fn powf(self, y: Self) -> Self {
-        self.zip(y, f64::powf)
-    }
-
-    /// `atan2(self, x)` ([`f64::atan2`] on each lane).
-    #[inline(always)]
-    #[must_use]
-    pub fn atan2(self, x: Self) -> Self {
-        self.zip(x, f64::atan2)
-    }
-
-    /// [`f64::min`] on each lane (a NaN lane takes the other value).
-    #[inline(always)]
-    #[must_use]
-    pub fn min(self, other: Self) -> Self {
-        self.zip(other, f64::min)
-    }
-
-    /// [`f64::max`] on each lane (a NaN lane takes the other value).
-    #[inline(always)]
-    #[must_use]
-    pub fn max(self, other: Self) -> Self {
-        self.zip(other, f64::max)
+    lane_binary_methods! {
+        /// `xʸ` ([`f64::powf`] on each lane).
+        powf,
+        /// `atan2(self, other)` ([`f64::atan2`] on each lane).
+        atan2,
+        /// [`f64::min`] on each lane (a NaN lane takes the other value).
+        min,
+        /// [`f64::max`] on each lane (a NaN lane takes the other value).
+        max,
     }
 
     /// The sign `−1, 0, 1` of each lane; a NaN lane stays NaN (what `design!`'s

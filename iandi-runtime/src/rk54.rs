@@ -27,18 +27,19 @@ const LN_FACOLD_MIN: f64 = -9.210_340_371_976_182;
 
 /// `Σ v_i` in four interleaved partial sums, `(s0 + s1) + (s2 + s3)`: a dependency
 /// chain of about `len/4 + 2` additions instead of `len` (and one vector add per chunk).
+/// On [`Lanes`], the same sums lane by lane.
 #[inline(always)]
-fn sum4(v: &[f64]) -> f64 {
-    let mut acc = [0.0; 4];
+fn sum4<T: Copy + core::ops::Add<Output = T>>(v: &[T], zero: T) -> T {
+    let mut acc = [zero; 4];
     let chunks = v.chunks_exact(4);
     let rest = chunks.remainder();
     for c in chunks {
         for (a, x) in acc.iter_mut().zip(c) {
-            *a += x;
+            *a = *a + *x;
         }
     }
     for (a, x) in acc.iter_mut().zip(rest) {
-        *a += x;
+        *a = *a + *x;
     }
     (acc[0] + acc[1]) + (acc[2] + acc[3])
 }
@@ -349,7 +350,7 @@ impl<S: State, P: Pair54> Rk54Stepper<S, P> {
                 }
             }
         }
-        (sum4(r2.as_slice()), finite)
+        (sum4(r2.as_slice(), 0.0), finite)
     }
 
     /// The step-size controller on a trial's error norm `err2` ([`Self::error_norm`]):
@@ -595,7 +596,7 @@ pub(crate) fn solve_lanes<const W: usize, const N: usize, Sys, P, I, F>(
         };
         let h = Lanes(h);
         let x_new = rk_stages_lanes(p, sys, &P::TABLEAU, Lanes(t), Lanes(t_new), &x, h, &mut k);
-        let (err2, finite) = error_norm_lanes::<W, N, P>(&method_tols(method), h, &x, &x_new, &k);
+        let (err2, finite) = error_norm_lanes(method, h, &x, &x_new, &k);
         let mut accepted = [false; W];
         for l in 0..W {
             let Some(trial) = trials[l] else { continue };
@@ -657,28 +658,23 @@ fn lane_refs<'s, const W: usize, Sys: OdeSystem, P: Pair54>(
     Some(out.map(|o| o.expect("filled above")))
 }
 
-/// `(atol, rtol)` of `method`.
-#[inline(always)]
-fn method_tols<P: Pair54>(method: &Rk54<P>) -> (f64, f64) {
-    (method.atol, method.rtol)
-}
-
 /// [`Rk54Stepper::error_norm`] of `W` trials at once (sizes `h`, from `x` to `x_new`,
 /// stages `k`): lane `l` of each result is bit for bit that of lane `l` alone.
 #[inline(always)]
 fn error_norm_lanes<const W: usize, const N: usize, P: Pair54>(
-    (atol, rtol): &(f64, f64),
+    method: &Rk54<P>,
     h: Lanes<W>,
     x: &[Lanes<W>; N],
     x_new: &[Lanes<W>; N],
     k: &[[Lanes<W>; N]; 7],
 ) -> ([f64; W], [bool; W]) {
-    let (atol_l, rtol_l) = (Lanes::splat(*atol), Lanes::splat(*rtol));
+    let (atol, rtol) = (method.atol, method.rtol);
+    let (atol_l, rtol_l) = (Lanes::splat(atol), Lanes::splat(rtol));
     let zero = Lanes::splat(0.0);
     let mut nonfinite = zero;
     let mut r2 = [zero; N];
     for (i, ri) in r2.iter_mut().enumerate() {
-        let mut e = Lanes::splat(0.0);
+        let mut e = zero;
         for (j, ej) in P::TABLEAU.e.iter().enumerate() {
             if *ej != 0.0 {
                 e = lanes::fma(Lanes::splat(*ej), k[j][i], e);
@@ -686,7 +682,7 @@ fn error_norm_lanes<const W: usize, const N: usize, P: Pair54>(
         }
         let e = e * h;
         let sc = atol_l + rtol_l * x[i].abs().max(x_new[i].abs());
-        let r = if *atol > 0.0 {
+        let r = if atol > 0.0 {
             e / sc
         } else {
             Lanes::from_fn(|l| {
@@ -705,19 +701,7 @@ fn error_norm_lanes<const W: usize, const N: usize, P: Pair54>(
         nonfinite = nonfinite + x_new[i] * zero + k[6][i] * zero;
     }
     let finite = nonfinite.0.map(|v| v == 0.0);
-    // `sum4` lane by lane: four partial sums over the entries, `(s0 + s1) + (s2 + s3)`.
-    let mut acc = [Lanes::splat(0.0); 4];
-    let chunks = r2.chunks_exact(4);
-    let rest = chunks.remainder();
-    for c in chunks {
-        for (a, v) in acc.iter_mut().zip(c) {
-            *a = *a + *v;
-        }
-    }
-    for (a, v) in acc.iter_mut().zip(rest) {
-        *a = *a + *v;
-    }
-    (((acc[0] + acc[1]) + (acc[2] + acc[3])).0, finite)
+    (sum4(&r2, zero).0, finite)
 }
 
 /// The next trial of the lane in `slot`, filling it from `jobs` while it is empty and

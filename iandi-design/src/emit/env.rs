@@ -34,12 +34,13 @@ pub(super) struct Envs {
     pub lanes_closed: Env,
 }
 
-/// The tokens generated code reads a slot through.
-fn slot_tokens(x: &Derived, s: Slot) -> TokenStream {
+/// The tokens generated code reads a slot through; a parameter is the field of
+/// the same name of `params` (`self`, or `__p` on lanes).
+fn slot_tokens(x: &Derived, s: Slot, params: &TokenStream) -> TokenStream {
     match s {
         Slot::Param(i) => {
             let f = Ident::new(&x.parameters[i].name, Span::call_site());
-            quote!(self.#f)
+            quote!(#params.#f)
         }
         Slot::Ref(i) => index(quote!(r), i),
         Slot::Measured(j) => index(quote!(y), j),
@@ -57,42 +58,29 @@ fn index(array: TokenStream, i: usize) -> TokenStream {
     quote!(#array[#i])
 }
 
-fn env(x: &Derived, l: &Layout) -> Env {
+/// Every symbol of `l`, parameters read from `params`.
+fn env(x: &Derived, l: &Layout, params: &TokenStream) -> Env {
     l.iter()
-        .map(|(name, &s)| (name.clone(), slot_tokens(x, s)))
-        .collect()
-}
-
-/// [`env`] of the lane right-hand side: a parameter is the field of the same name of
-/// `__p`, the runs' parameters on lanes; every other slot reads as in [`env`].
-fn lane_env(x: &Derived, l: &Layout) -> Env {
-    l.iter()
-        .map(|(name, &s)| {
-            let t = match s {
-                Slot::Param(i) => {
-                    let f = Ident::new(&x.parameters[i].name, Span::call_site());
-                    quote!(__p.#f)
-                }
-                other => slot_tokens(x, other),
-            };
-            (name.clone(), t)
-        })
+        .map(|(name, &s)| (name.clone(), slot_tokens(x, s, params)))
         .collect()
 }
 
 impl Envs {
     pub fn new(x: &Derived) -> Envs {
         let l = Layouts::new(x);
+        // the lane right-hand side reads the runs' parameters from `__p: <Name>Lanes<W>`
+        let (own, lanes) = (quote!(self), quote!(__p));
+        let env = |l: &Layout, params: &TokenStream| env(x, l, params);
         Envs {
-            base: env(x, &l.base),
-            with_y: env(x, &l.with_y),
-            with_ye: env(x, &l.with_ye),
-            with_yeu: env(x, &l.with_yeu),
-            plant: env(x, &l.plant),
-            zdot: env(x, &l.zdot),
-            closed: env(x, &l.closed),
-            lanes_with_y: lane_env(x, &l.with_y),
-            lanes_closed: lane_env(x, &l.closed),
+            base: env(&l.base, &own),
+            with_y: env(&l.with_y, &own),
+            with_ye: env(&l.with_ye, &own),
+            with_yeu: env(&l.with_yeu, &own),
+            plant: env(&l.plant, &own),
+            zdot: env(&l.zdot, &own),
+            closed: env(&l.closed, &own),
+            lanes_with_y: env(&l.with_y, &lanes),
+            lanes_closed: env(&l.closed, &lanes),
         }
     }
 }

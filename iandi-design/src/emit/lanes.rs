@@ -6,6 +6,7 @@
 use super::bodies::Bodies;
 use super::gen::Gen;
 use super::literal::usize_lit;
+use super::methods::each;
 use proc_macro2::{Ident, TokenStream};
 use quote::{format_ident, quote};
 
@@ -33,18 +34,12 @@ impl Gen<'_> {
             .parameters
             .iter()
             .map(|p| format!(" `{}` of each run's design.", p.name));
-        let xc_x = (0..sz.n).map(|k| {
-            let k = usize_lit(k);
-            quote!(xc[#k])
-        });
+        let xc_x = each(sz.n, |k| quote!(xc[#k]));
         let xc_h = (0..sz.q).map(|i| {
             let i = usize_lit(sz.n + i);
             quote!(xc[#i])
         });
-        let est_sum = (0..sz.q).map(|i| {
-            let i = usize_lit(i);
-            quote!(theta_hat[#i] + __b[#i])
-        });
+        let est_sum = each(sz.q, |i| quote!(theta_hat[#i] + __b[#i]));
         let measure_idx = self.measure_idx();
         let read_reference = if self.x.names.refs.is_empty() {
             quote! { let r: [#lane; 0] = []; }

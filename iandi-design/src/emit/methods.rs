@@ -8,7 +8,7 @@ use proc_macro2::{Ident, TokenStream};
 use quote::quote;
 
 /// `[p[0], p[1], ..]` with `f(i)` for each index.
-fn each(n: usize, f: impl Fn(proc_macro2::Literal) -> TokenStream) -> Vec<TokenStream> {
+pub(super) fn each(n: usize, f: impl Fn(proc_macro2::Literal) -> TokenStream) -> Vec<TokenStream> {
     (0..n).map(|i| f(usize_lit(i))).collect()
 }
 
