@@ -38,3 +38,70 @@ fn derivation_work_grows_at_most_quadratically() {
         ratio.log2() / 2.0
     );
 }
+
+/// Tokens of the expansion of length `n` that are Rust code: every item, less
+/// the doc comments and the `derivation()` record (its laws are text, and their
+/// total length is O(n²) like the laws themselves).
+fn code_tokens(n: usize) -> usize {
+    let src = source::design_src(n);
+    let file: syn::File = syn::parse_str(&src).expect("generated design parses");
+    let tokens = file
+        .items
+        .into_iter()
+        .find_map(|i| match i {
+            syn::Item::Macro(m) => Some(m.mac.tokens),
+            _ => None,
+        })
+        .expect("design! block");
+    let out: syn::File = syn::parse2(iandi_design::expand::expand(tokens)).expect("a file");
+    let mut count = 0;
+    for mut item in out.items {
+        if let syn::Item::Impl(imp) = &mut item {
+            imp.items
+                .retain(|i| !matches!(i, syn::ImplItem::Fn(f) if f.sig.ident == "derivation"));
+        }
+        count += tokens_of(quote::ToTokens::into_token_stream(item));
+    }
+    count
+}
+
+/// Token trees, groups counted with their contents; `#[doc]` attributes left out.
+fn tokens_of(ts: proc_macro2::TokenStream) -> usize {
+    let mut n = 0;
+    let mut it = ts.into_iter().peekable();
+    while let Some(tt) = it.next() {
+        if let proc_macro2::TokenTree::Punct(p) = &tt {
+            if p.as_char() == '#' {
+                if let Some(proc_macro2::TokenTree::Group(g)) = it.peek() {
+                    if g.stream().to_string().starts_with("doc") {
+                        it.next();
+                        continue;
+                    }
+                }
+            }
+        }
+        n += match tt {
+            proc_macro2::TokenTree::Group(g) => 1 + tokens_of(g.stream()),
+            _ => 1,
+        };
+    }
+    n
+}
+
+/// The emitted methods compute Q entries of laws that share their sums: their
+/// code must grow linearly in the regressor length. `off_manifold` emitted
+/// ż_i = γ·ψ_i·Σ_j ψ_j z_j with the sum written out in each of the Q entries
+/// until each entry's common factors were pulled out so that the entries read
+/// one sum: 45,113 code tokens at n = 40 and 130,621 at n = 80 (×2.90, exponent
+/// 1.53 and growing), against 25,875 and 49,593 (×1.92) since.
+#[test]
+fn emitted_code_grows_linearly() {
+    let (c40, c80) = (code_tokens(40), code_tokens(80));
+    let ratio = c80 as f64 / c40 as f64;
+    // n ×2: linear ×2 (less, with the fixed part), quadratic ×4
+    assert!(
+        ratio <= 2.4,
+        "{c40} code tokens at n = 40, {c80} at n = 80: ×{ratio:.2} (exponent {:.2})",
+        ratio.log2()
+    );
+}

@@ -60,6 +60,10 @@ impl Eng<'_> {
         // Last, so that the nodes of every law above are created as before.
         let integrability = self.integrability_laws();
         super::integrability::splice(&mut record, integrability);
+        // The emitted ż: each entry with the factors common to its terms
+        // pulled out, so the entries of a rank-one ż (γ·ψ_i·Σ_j ψ_j z_j) read
+        // one shared sum and the emitted code stays linear in Q.
+        let zdot = zdot.iter().map(|&z| self.cx.factor_terms(z)).collect();
         Some(Derived {
             cx: std::mem::replace(&mut self.cx, Ctx::new()),
             names: self.names.clone(),

@@ -178,7 +178,9 @@ pub struct Derived {
     pub dbeta_dy: Vec<Vec<Id>>,
     /// w_i(y, E, u, r).
     pub w: Vec<Id>,
-    /// ż_i(y, E, z, u, uncertain, r).
+    /// ż_i(y, E, z, u, uncertain, r), each entry with the factors common to
+    /// its terms pulled out ([`iandi_expr::Ctx::factor_terms`]; the record
+    /// shows the shortest form).
     pub zdot: Vec<Id>,
     /// Control law u_j(y, E, r), bounds applied.
     pub control: Vec<Id>,
