@@ -10,18 +10,26 @@
 #[path = "../../bench/scale/designs/source.rs"]
 mod source;
 
-fn work(n: usize) -> u64 {
+/// The `design!` block of length `n`.
+fn block(n: usize) -> proc_macro2::TokenStream {
     let src = source::design_src(n);
     let file: syn::File = syn::parse_str(&src).expect("generated design parses");
-    let tokens = file
-        .items
+    file.items
         .into_iter()
         .find_map(|i| match i {
             syn::Item::Macro(m) => Some(m.mac.tokens),
             _ => None,
         })
-        .expect("design! block");
-    let (_, derived) = iandi_design::derive_tokens(tokens).expect("derives");
+        .expect("design! block")
+}
+
+/// The expansion of length `n`.
+fn expansion(n: usize) -> syn::File {
+    syn::parse2(iandi_design::expand::expand(block(n))).expect("a file")
+}
+
+fn work(n: usize) -> u64 {
+    let (_, derived) = iandi_design::derive_tokens(block(n)).expect("derives");
     derived.cx.work()
 }
 
@@ -43,19 +51,8 @@ fn derivation_work_grows_at_most_quadratically() {
 /// the doc comments and the `derivation()` record (its laws are text, and their
 /// total length is O(n²) like the laws themselves).
 fn code_tokens(n: usize) -> usize {
-    let src = source::design_src(n);
-    let file: syn::File = syn::parse_str(&src).expect("generated design parses");
-    let tokens = file
-        .items
-        .into_iter()
-        .find_map(|i| match i {
-            syn::Item::Macro(m) => Some(m.mac.tokens),
-            _ => None,
-        })
-        .expect("design! block");
-    let out: syn::File = syn::parse2(iandi_design::expand::expand(tokens)).expect("a file");
     let mut count = 0;
-    for mut item in out.items {
+    for mut item in expansion(n).items {
         if let syn::Item::Impl(imp) = &mut item {
             imp.items
                 .retain(|i| !matches!(i, syn::ImplItem::Fn(f) if f.sig.ident == "derivation"));
@@ -104,4 +101,57 @@ fn emitted_code_grows_linearly() {
         "{c40} code tokens at n = 40, {c80} at n = 80: ×{ratio:.2} (exponent {:.2})",
         ratio.log2()
     );
+}
+
+/// The struct's doc comment shows the laws up to 32 KiB of text, then one line
+/// counting the rest (n = 80 wrote 1 MiB of rustdoc); the record keeps them all.
+#[test]
+fn doc_comment_is_bounded() {
+    let n = 40;
+    let file = expansion(n);
+    let docs: Vec<String> = file
+        .items
+        .iter()
+        .find_map(|i| match i {
+            syn::Item::Struct(s) => Some(&s.attrs),
+            _ => None,
+        })
+        .expect("the design's struct")
+        .iter()
+        .filter_map(|a| match &a.meta {
+            syn::Meta::NameValue(nv) if nv.path.is_ident("doc") => match &nv.value {
+                syn::Expr::Lit(syn::ExprLit {
+                    lit: syn::Lit::Str(s),
+                    ..
+                }) => Some(s.value()),
+                _ => None,
+            },
+            _ => None,
+        })
+        .collect();
+    let bytes: usize = docs.iter().map(|d| d.len() + 1).sum();
+    assert!(bytes <= 33 * 1024, "{bytes} bytes of rustdoc");
+    // the law lines: from the text block's start to the line counting the rest
+    let start = docs
+        .iter()
+        .position(|d| d == " ```text")
+        .expect("the text block")
+        + 1;
+    let shown = docs[start..]
+        .iter()
+        .take_while(|d| !d.starts_with(" ... and "))
+        .count();
+    let more = docs
+        .iter()
+        .find_map(|d| d.strip_prefix(" ... and "))
+        .expect("the line counting the laws left out");
+    let mut words = more.split_whitespace();
+    let left: usize = words.next().and_then(|w| w.parse().ok()).expect("a count");
+    let (_, derived) = iandi_design::derive_tokens(block(n)).expect("derives");
+    let total = derived.laws.len();
+    assert!(
+        more.contains(&format!("more laws of {total}: Scale{n}::derivation()")),
+        "{more}"
+    );
+    assert_eq!(shown + left, total, "shown laws and the count left out");
 }

@@ -6,6 +6,12 @@ use super::literal::str_lit;
 use proc_macro2::TokenStream;
 use quote::quote;
 
+/// The most law text the struct's doc comment shows (the laws after it are
+/// counted, not repeated: `derivation()` and `iandi derive` give every law).
+/// Every paper design's record is far below it (wing rock: 8 KiB); a design with
+/// a regressor of 80 entries would otherwise write 1 MiB of rustdoc.
+pub(super) const DOC_LAW_BYTES: usize = 32 * 1024;
+
 pub(super) struct DerivationCode {
     /// `pub fn derivation() -> &'static Derivation`.
     pub function: TokenStream,
@@ -18,10 +24,16 @@ impl Gen<'_> {
         let (x, krate) = (self.x, &self.krate);
         let mut law_toks = Vec::new();
         let mut text = String::new();
+        let mut left_out = 0usize;
         for l in &x.laws {
             let t = x.cx.to_text(l.id);
             let la = x.cx.to_latex(l.id);
-            text.push_str(&format!("{} = {}\n", l.name, t));
+            let line = format!("{} = {}\n", l.name, t);
+            if left_out == 0 && text.len() + line.len() <= DOC_LAW_BYTES {
+                text.push_str(&line);
+            } else {
+                left_out += 1;
+            }
             let (nl, wl, tl, ll) = (
                 str_lit(&l.name),
                 str_lit(&l.what),
@@ -32,6 +44,13 @@ impl Gen<'_> {
                 .push(quote!(#krate::DerivedLaw { name: #nl, what: #wl, text: #tl, latex: #ll }));
         }
         let (invariance, structure) = (x.invariance.to_string(), x.structure.to_string());
+        if left_out > 0 {
+            text.push_str(&format!(
+                "... and {left_out} more laws of {}: {}::derivation() or `iandi derive` prints them all\n",
+                x.laws.len(),
+                self.name_str
+            ));
+        }
         text.push_str(&format!(
             "invariance: {invariance}\nstructure: {structure}\n"
         ));
