@@ -22,6 +22,8 @@ use crate::tableau::{
 };
 use crate::DEFAULT_MAX_STEPS;
 
+mod steady;
+
 /// `ln(1e-4)`: the floor of Hairer's `FACOLD`.
 const LN_FACOLD_MIN: f64 = -9.210_340_371_976_182;
 
@@ -548,6 +550,12 @@ pub(crate) fn solve_lanes<const W: usize, const N: usize, Sys, P, I, F>(
     let mut x = [Lanes::splat(0.0); N];
     let mut k = [[Lanes::splat(0.0); N]; 7];
     loop {
+        // While every lane is in mid-span, the runs step without their steppers.
+        if let Some(p) = params.as_ref() {
+            if steady::ready(&slots) {
+                steady::run(method, t1, &mut slots, p, &mut x, &mut k, &mut done);
+            }
+        }
         let mut trials: [Option<Trial>; W] = [None; W];
         let mut entered = false;
         for (l, (slot, trial)) in slots.iter_mut().zip(trials.iter_mut()).enumerate() {

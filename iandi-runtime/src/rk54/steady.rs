@@ -1,0 +1,212 @@
+//! The steady part of [`super::solve_lanes`]: while every lane holds a run in the
+//! middle of its span, the runs' plans and step-size controllers are computed from
+//! arrays, side by side, instead of through each run's stepper. A lane that needs
+//! more than that — a step that lands on `t1`, the end of its run, its step budget,
+//! a step-size underflow, a non-finite trial, a failed plant check — hands every
+//! run back to the full path with its stepper written back, exactly as the full
+//! path would have left it.
+//!
+//! Each lane's arithmetic is that of [`Rk54Stepper::plan`] and
+//! [`Rk54Stepper::control`], operation for operation, so a run takes the same steps
+//! and reaches the same values as when it runs alone (checked bit for bit by
+//! `designs/tests/lanes.rs` and `iandi-runtime/tests/sweep_lanes.rs`).
+
+use super::{error_norm_lanes, Lane, Pair54, Rk54, Rk54Stepper, LN_FACOLD_MIN};
+use crate::error::{SimError, Stats};
+use crate::integrate::{check_plant, negligible};
+use crate::lanes::{self, LaneSystem, Lanes};
+use crate::system::State;
+use crate::tableau::rk_stages_lanes;
+
+/// The controller state of `W` runs, one entry a lane (the fields of their
+/// [`Rk54Stepper`]s that a step in mid-span reads and writes).
+struct Runs<const W: usize> {
+    t: [f64; W],
+    /// The proposed next step.
+    h: [f64; W],
+    ln_facold: [f64; W],
+    last_rejected: [bool; W],
+    stats: [Stats; W],
+    /// The last step was accepted (the run's `remaining` is to be recomputed).
+    moved: [bool; W],
+}
+
+/// Whether the runs in `slots` can take steady steps: every lane holds a run, and
+/// none has a non-finite trial pending (its next step-size underflow reports it).
+pub(super) fn ready<Sys: LaneSystem<N>, P: Pair54, const W: usize, const N: usize>(
+    slots: &[Option<Lane<Sys, P>>; W],
+) -> bool {
+    slots
+        .iter()
+        .all(|s| s.as_ref().is_some_and(|lane| lane.st.non_finite.is_none()))
+}
+
+/// Steps the runs in `slots` (all occupied: [`ready`]) until one needs the full
+/// path, then writes their steppers back; a run whose plant check failed is handed
+/// to `done` and its slot emptied. `x` and `k[0]` are the runs' states and first
+/// stages on lanes, as [`super::solve_lanes`] keeps them.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn run<const W: usize, const N: usize, Sys, P, F>(
+    method: &Rk54<P>,
+    t1: f64,
+    slots: &mut [Option<Lane<Sys, P>>; W],
+    params: &Sys::Params<W>,
+    x_out: &mut [Lanes<W>; N],
+    k_out: &mut [[Lanes<W>; N]; 7],
+    done: &mut F,
+) where
+    Sys: LaneSystem<N>,
+    P: Pair54,
+    F: FnMut(usize, &Sys, Result<crate::integrate::Solution<[f64; N]>, SimError>),
+{
+    let Some(lanes_now) = occupied(slots) else {
+        return;
+    };
+    // Local copies: the stages stay in registers and on the stack, not behind the
+    // caller's references (which cost the stage points 10 % more instructions).
+    let (mut x, mut k) = (*x_out, *k_out);
+    let mut r = Runs {
+        t: lanes_now.map(|lane| lane.st.ends.t),
+        h: lanes_now.map(|lane| lane.st.h),
+        ln_facold: lanes_now.map(|lane| lane.st.ln_facold),
+        last_rejected: lanes_now.map(|lane| lane.st.last_rejected),
+        stats: lanes_now.map(|lane| lane.st.stats),
+        moved: lanes_now.map(|lane| lane.remaining.is_none()),
+    };
+    let mut non_finite: [Option<(f64, [f64; N])>; W] = [None; W];
+    let mut failed: [Option<SimError>; W] = core::array::from_fn(|_| None);
+    let systems = lanes_now.map(|lane| &lane.sys);
+    let cfg = *method;
+    let expo1 = 0.2 - cfg.beta * 0.75;
+    let inv_n = 1.0 / <[f64; N] as State>::DIM.max(1) as f64;
+    loop {
+        // Rk54Stepper::begin_step and ::plan, short of their rare branches.
+        let (mut h, mut t_new) = ([0.0; W], [0.0; W]);
+        let mut plain = true;
+        for l in 0..W {
+            let (t, remaining) = (r.t[l], t1 - r.t[l]);
+            let h_prop = r.h[l].min(cfg.hmax);
+            // the run is at (or past) its end: begin_step's checks
+            let end = remaining.is_nan() || remaining <= 0.0 || negligible(remaining, t);
+            // anything else than a plain step: plan's budget, truncation and underflow
+            // (a NaN fails every comparison and takes the full path too)
+            plain &= !end
+                && r.stats[l].steps < cfg.max_steps
+                && 1.01 * h_prop < remaining
+                && h_prop > 10.0 * f64::EPSILON * t.abs().max(f64::MIN_POSITIVE);
+            (h[l], t_new[l]) = (h_prop, t + h_prop);
+        }
+        if !plain {
+            break;
+        }
+        for s in &mut r.stats {
+            s.steps += 1;
+        }
+        let hl = Lanes(h);
+        let x_new = rk_stages_lanes(
+            params,
+            systems,
+            &P::TABLEAU,
+            Lanes(r.t),
+            Lanes(t_new),
+            &x,
+            hl,
+            &mut k,
+        );
+        let (err2, finite) = error_norm_lanes(method, hl, &x, &x_new, &k);
+        // Rk54Stepper::control, lane by lane.
+        let mut stop = false;
+        for l in 0..W {
+            r.stats[l].rhs_evals += 6;
+            r.moved[l] = false;
+            if !finite[l] {
+                r.stats[l].rejected += 1;
+                r.h[l] = h[l] * 0.1;
+                r.last_rejected[l] = true;
+                non_finite[l] = Some((t_new[l], lanes::lane(&x_new, l)));
+                stop = true;
+                continue;
+            }
+            let ln_err = 0.5 * (err2[l] * inv_n).ln();
+            if ln_err <= 0.0 {
+                let grow = (cfg.safety * (cfg.beta * r.ln_facold[l] - expo1 * ln_err).exp())
+                    .clamp(cfg.fac_min, cfg.fac_max);
+                let mut hnew = h[l] * grow;
+                r.ln_facold[l] = ln_err.max(LN_FACOLD_MIN);
+                if r.last_rejected[l] {
+                    hnew = hnew.min(h[l]);
+                }
+                r.h[l] = hnew.min(cfg.hmax);
+                r.last_rejected[l] = false;
+                r.stats[l].accepted += 1;
+                r.t[l] = t_new[l];
+                r.moved[l] = true;
+                if let Err(e) = check_plant(systems[l], t_new[l], &lanes::lane(&x_new, l)) {
+                    failed[l] = Some(e);
+                    stop = true;
+                }
+            } else {
+                r.stats[l].rejected += 1;
+                r.h[l] = h[l] * (cfg.safety * (-expo1 * ln_err).exp()).max(cfg.fac_min);
+                r.last_rejected[l] = true;
+            }
+        }
+        // Accepted lanes move to their trial's end, f there becomes the next
+        // trial's first stage (as in solve_lanes).
+        if r.moved.iter().all(|&m| m) {
+            x = x_new;
+            k[0] = k[6];
+        } else {
+            for l in (0..W).filter(|&l| r.moved[l]) {
+                for i in 0..N {
+                    x[i].0[l] = x_new[i].0[l];
+                    k[0][i].0[l] = k[6][i].0[l];
+                }
+            }
+        }
+        if stop {
+            break;
+        }
+    }
+    (*x_out, *k_out) = (x, k);
+    // Write the steppers back as the full path leaves them.
+    for (l, slot) in slots.iter_mut().enumerate() {
+        let Some(lane) = slot.as_mut() else { continue };
+        write_back(&mut lane.st, &r, l, lanes::lane(&x, l), non_finite[l]);
+        lane.remaining = if r.moved[l] { None } else { Some(t1 - r.t[l]) };
+        if let Some(e) = failed[l].take() {
+            if let Some(gone) = slot.take() {
+                done(gone.idx, &gone.sys, Err(e));
+            }
+        }
+    }
+}
+
+/// The stepper of lane `l` after the steady steps: its time, state, step size,
+/// controller and statistics.
+fn write_back<P: Pair54, const W: usize, const N: usize>(
+    st: &mut Rk54Stepper<[f64; N], P>,
+    r: &Runs<W>,
+    l: usize,
+    x: [f64; N],
+    non_finite: Option<(f64, [f64; N])>,
+) {
+    st.ends.t = r.t[l];
+    st.ends.x = x;
+    st.h = r.h[l];
+    st.ln_facold = r.ln_facold[l];
+    st.last_rejected = r.last_rejected[l];
+    st.stats = r.stats[l];
+    st.non_finite = non_finite;
+}
+
+/// Every lane's run, or `None` if a lane is empty.
+fn occupied<Sys: LaneSystem<N>, P: Pair54, const W: usize, const N: usize>(
+    slots: &[Option<Lane<Sys, P>>; W],
+) -> Option<[&Lane<Sys, P>; W]> {
+    let mut out: [Option<&Lane<Sys, P>>; W] = [None; W];
+    for (o, s) in out.iter_mut().zip(slots) {
+        *o = Some(s.as_ref()?);
+    }
+    Some(out.map(|o| o.expect("filled above")))
+}
