@@ -325,9 +325,13 @@ impl<S: State> Ends<S> {
     }
 }
 
-/// The [`Stepper`] accessors of a stepper with fields `ends: Ends<S>` and `stats: Stats`.
+/// The [`Stepper`] accessors of a stepper with fields `ends: Ends<S>` and `stats: Stats`
+/// (or, `ends_accessors!(ctl.stats)`, its statistics at another place).
 macro_rules! ends_accessors {
     () => {
+        ends_accessors!(stats);
+    };
+    ($($stats:ident).+) => {
         #[inline]
         fn t(&self) -> f64 {
             self.ends.t
@@ -342,7 +346,7 @@ macro_rules! ends_accessors {
         }
         #[inline]
         fn stats(&self) -> Stats {
-            self.stats
+            self.$($stats).+
         }
     };
 }

@@ -179,17 +179,14 @@ pub struct Rk54Stepper<S: State, P: Pair54> {
     cfg: Rk54<P>,
     ends: Ends<S>,
     h_used: f64,
-    /// Proposed next step (0: not yet chosen).
-    h: f64,
+    /// The step-size controller: the proposed next step (0: not yet chosen), Hairer's
+    /// `FACOLD` as a logarithm, the last rejection, the statistics.
+    ctl: Controller,
     k: [S; 7],
     /// `k[6]` holds `f(t, x)` and must move to `k[0]` before the next step.
     fsal_pending: bool,
-    /// `ln(max(err, 1e-4))` of the last accepted step (Hairer's `FACOLD`, kept as a logarithm).
-    ln_facold: f64,
-    last_rejected: bool,
     /// The last trial was rejected for non-finite values (time and point of the trial end).
     non_finite: Option<(f64, S)>,
-    stats: Stats,
 }
 
 impl<P: Pair54> Method for Rk54<P> {
@@ -199,13 +196,15 @@ impl<P: Pair54> Method for Rk54<P> {
             cfg: *self,
             ends: Ends::zeros(),
             h_used: 0.0,
-            h: 0.0,
+            ctl: Controller {
+                h: 0.0,
+                ln_facold: LN_FACOLD_MIN,
+                last_rejected: false,
+                stats: Stats::default(),
+            },
             k: [S::zeros(); 7],
             fsal_pending: false,
-            ln_facold: LN_FACOLD_MIN,
-            last_rejected: false,
             non_finite: None,
-            stats: Stats::default(),
         }
     }
 }
@@ -215,7 +214,17 @@ impl<S: State, P: Pair54> Rk54Stepper<S, P> {
     fn initial_step<Sys: OdeSystem<State = S>>(&mut self, sys: &Sys, t: f64, t_end: f64) -> f64 {
         let tol = (self.cfg.rtol, self.cfg.atol);
         let (x, f0) = (&self.ends.x, &self.k[0]);
-        adaptive::initial_step(sys, t, t_end, x, f0, tol, self.cfg.hmax, 5, &mut self.stats)
+        adaptive::initial_step(
+            sys,
+            t,
+            t_end,
+            x,
+            f0,
+            tol,
+            self.cfg.hmax,
+            5,
+            &mut self.ctl.stats,
+        )
     }
 }
 
@@ -259,8 +268,8 @@ impl<S: State, P: Pair54> Rk54Stepper<S, P> {
     ) -> Result<Trial, SimError> {
         let cfg = &self.cfg;
         let t = self.ends.t;
-        check_budget(&self.stats, cfg.max_steps, t, &self.ends.x)?;
-        let h_prop = self.h.min(cfg.hmax);
+        check_budget(&self.ctl.stats, cfg.max_steps, t, &self.ends.x)?;
+        let h_prop = self.ctl.h.min(cfg.hmax);
         let (h, t_new, truncated) = if 1.01 * h_prop >= remaining {
             (remaining, t_stop, true)
         } else {
@@ -269,7 +278,7 @@ impl<S: State, P: Pair54> Rk54Stepper<S, P> {
         if !truncated && h <= 10.0 * f64::EPSILON * t.abs().max(f64::MIN_POSITIVE) {
             return Err(self.underflow(sys, t, h));
         }
-        self.stats.steps += 1;
+        self.ctl.stats.steps += 1;
         Ok(Trial {
             t,
             h,
@@ -389,7 +398,32 @@ impl<S: State, P: Pair54> Rk54Stepper<S, P> {
     /// the step statistics (the caller moves the stepper on an acceptance).
     #[inline(always)]
     pub(crate) fn control(&mut self, trial: &Trial, err2: f64, finite: bool) -> Verdict {
-        let cfg = self.cfg;
+        self.ctl.judge::<S, P>(&self.cfg, trial, err2, finite)
+    }
+}
+
+/// The state of the step-size controller of one run: the proposed next step, Hairer's
+/// `FACOLD` (as a logarithm), whether the last trial was rejected, and the statistics.
+/// [`Rk54Stepper::control`] and the lanes' steady steps both run [`Controller::judge`].
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Controller {
+    pub(crate) h: f64,
+    pub(crate) ln_facold: f64,
+    pub(crate) last_rejected: bool,
+    pub(crate) stats: Stats,
+}
+
+impl Controller {
+    /// Hairer's PI controller on the error norm `err2` of `trial` (`finite`: its
+    /// values are finite): the next step size and the statistics.
+    #[inline(always)]
+    pub(crate) fn judge<S: State, P: Pair54>(
+        &mut self,
+        cfg: &Rk54<P>,
+        trial: &Trial,
+        err2: f64,
+        finite: bool,
+    ) -> Verdict {
         let Trial {
             h,
             h_prop,
@@ -453,14 +487,14 @@ impl<S: State, P: Pair54> Stepper<S> for Rk54Stepper<S, P> {
         t_end: f64,
     ) -> Result<(), SimError> {
         self.cfg.validate()?;
-        start_point(sys, t, x, &mut self.k[0], &mut self.stats)?;
+        start_point(sys, t, x, &mut self.k[0], &mut self.ctl.stats)?;
         self.fsal_pending = false;
         self.ends.restart(t, x);
         self.h_used = 0.0;
-        self.last_rejected = false;
+        self.ctl.last_rejected = false;
         self.non_finite = None;
-        if self.h.is_nan() || self.h <= 0.0 {
-            self.h = match self.cfg.h0 {
+        if self.ctl.h.is_nan() || self.ctl.h <= 0.0 {
+            self.ctl.h = match self.cfg.h0 {
                 Some(h0) => h0.min(self.cfg.hmax),
                 None => self.initial_step(sys, t, t_end),
             };
@@ -489,7 +523,7 @@ impl<S: State, P: Pair54> Stepper<S> for Rk54Stepper<S, P> {
         }
     }
 
-    ends_accessors!();
+    ends_accessors!(ctl.stats);
 
     fn interpolate(&self, t: f64, out: &mut S) {
         let h = self.h_used;

@@ -6,27 +6,23 @@
 //! run back to the full path with its stepper written back, exactly as the full
 //! path would have left it.
 //!
-//! Each lane's arithmetic is that of [`Rk54Stepper::plan`] and
-//! [`Rk54Stepper::control`], operation for operation, so a run takes the same steps
+//! Each lane's plan is [`Rk54Stepper::plan`]'s arithmetic, operation for operation,
+//! and its controller is the stepper's own ([`Controller::judge`]), so a run takes the same steps
 //! and reaches the same values as when it runs alone (checked bit for bit by
 //! `designs/tests/lanes.rs` and `iandi-runtime/tests/sweep_lanes.rs`).
 
-use super::{error_norm_lanes, Lane, Pair54, Rk54, Rk54Stepper, LN_FACOLD_MIN};
-use crate::error::{SimError, Stats};
+use super::{error_norm_lanes, Controller, Lane, Pair54, Rk54, Rk54Stepper, Trial, Verdict};
+use crate::error::SimError;
 use crate::integrate::{check_plant, negligible};
 use crate::lanes::{self, LaneSystem, Lanes};
-use crate::system::State;
 use crate::tableau::rk_stages_lanes;
 
-/// The controller state of `W` runs, one entry a lane (the fields of their
-/// [`Rk54Stepper`]s that a step in mid-span reads and writes).
+/// The runs of the `W` lanes: the fields of their [`Rk54Stepper`]s that a step in
+/// mid-span reads and writes.
 struct Runs<const W: usize> {
     t: [f64; W],
-    /// The proposed next step.
-    h: [f64; W],
-    ln_facold: [f64; W],
-    last_rejected: [bool; W],
-    stats: [Stats; W],
+    /// Step size, `FACOLD`, last rejection and statistics of each run.
+    ctl: [Controller; W],
     /// The last step was accepted (the run's `remaining` is to be recomputed).
     moved: [bool; W],
 }
@@ -67,31 +63,26 @@ pub(super) fn run<const W: usize, const N: usize, Sys, P, F>(
     let (mut x, mut k) = (*x_out, *k_out);
     let mut r = Runs {
         t: lanes_now.map(|lane| lane.st.ends.t),
-        h: lanes_now.map(|lane| lane.st.h),
-        ln_facold: lanes_now.map(|lane| lane.st.ln_facold),
-        last_rejected: lanes_now.map(|lane| lane.st.last_rejected),
-        stats: lanes_now.map(|lane| lane.st.stats),
+        ctl: lanes_now.map(|lane| lane.st.ctl),
         moved: lanes_now.map(|lane| lane.remaining.is_none()),
     };
     let mut non_finite: [Option<(f64, [f64; N])>; W] = [None; W];
     let mut failed: [Option<SimError>; W] = core::array::from_fn(|_| None);
     let systems = lanes_now.map(|lane| &lane.sys);
     let cfg = *method;
-    let expo1 = 0.2 - cfg.beta * 0.75;
-    let inv_n = 1.0 / <[f64; N] as State>::DIM.max(1) as f64;
     loop {
         // Rk54Stepper::begin_step and ::plan, short of their rare branches.
         let (mut h, mut t_new) = ([0.0; W], [0.0; W]);
         let mut plain = true;
         for l in 0..W {
             let (t, remaining) = (r.t[l], t1 - r.t[l]);
-            let h_prop = r.h[l].min(cfg.hmax);
+            let h_prop = r.ctl[l].h.min(cfg.hmax);
             // the run is at (or past) its end: begin_step's checks
             let end = remaining.is_nan() || remaining <= 0.0 || negligible(remaining, t);
             // anything else than a plain step: plan's budget, truncation and underflow
             // (a NaN fails every comparison and takes the full path too)
             plain &= !end
-                && r.stats[l].steps < cfg.max_steps
+                && r.ctl[l].stats.steps < cfg.max_steps
                 && 1.01 * h_prop < remaining
                 && h_prop > 10.0 * f64::EPSILON * t.abs().max(f64::MIN_POSITIVE);
             (h[l], t_new[l]) = (h_prop, t + h_prop);
@@ -99,8 +90,8 @@ pub(super) fn run<const W: usize, const N: usize, Sys, P, F>(
         if !plain {
             break;
         }
-        for s in &mut r.stats {
-            s.steps += 1;
+        for c in &mut r.ctl {
+            c.stats.steps += 1;
         }
         let hl = Lanes(h);
         let x_new = rk_stages_lanes(
@@ -117,38 +108,29 @@ pub(super) fn run<const W: usize, const N: usize, Sys, P, F>(
         // Rk54Stepper::control, lane by lane.
         let mut stop = false;
         for l in 0..W {
-            r.stats[l].rhs_evals += 6;
-            r.moved[l] = false;
-            if !finite[l] {
-                r.stats[l].rejected += 1;
-                r.h[l] = h[l] * 0.1;
-                r.last_rejected[l] = true;
-                non_finite[l] = Some((t_new[l], lanes::lane(&x_new, l)));
-                stop = true;
-                continue;
-            }
-            let ln_err = 0.5 * (err2[l] * inv_n).ln();
-            if ln_err <= 0.0 {
-                let grow = (cfg.safety * (cfg.beta * r.ln_facold[l] - expo1 * ln_err).exp())
-                    .clamp(cfg.fac_min, cfg.fac_max);
-                let mut hnew = h[l] * grow;
-                r.ln_facold[l] = ln_err.max(LN_FACOLD_MIN);
-                if r.last_rejected[l] {
-                    hnew = hnew.min(h[l]);
+            let trial = Trial {
+                t: r.t[l],
+                h: h[l],
+                h_prop: h[l],
+                t_new: t_new[l],
+                truncated: false,
+            };
+            let verdict = r.ctl[l].judge::<[f64; N], P>(&cfg, &trial, err2[l], finite[l]);
+            r.moved[l] = verdict == Verdict::Accepted;
+            match verdict {
+                Verdict::Accepted => {
+                    r.t[l] = t_new[l];
+                    let x_l = lanes::lane(&x_new, l);
+                    if let Err(e) = check_plant(systems[l], t_new[l], &x_l) {
+                        failed[l] = Some(e);
+                        stop = true;
+                    }
                 }
-                r.h[l] = hnew.min(cfg.hmax);
-                r.last_rejected[l] = false;
-                r.stats[l].accepted += 1;
-                r.t[l] = t_new[l];
-                r.moved[l] = true;
-                if let Err(e) = check_plant(systems[l], t_new[l], &lanes::lane(&x_new, l)) {
-                    failed[l] = Some(e);
+                Verdict::Rejected => {}
+                Verdict::NonFinite => {
+                    non_finite[l] = Some((t_new[l], lanes::lane(&x_new, l)));
                     stop = true;
                 }
-            } else {
-                r.stats[l].rejected += 1;
-                r.h[l] = h[l] * (cfg.safety * (-expo1 * ln_err).exp()).max(cfg.fac_min);
-                r.last_rejected[l] = true;
             }
         }
         // Accepted lanes move to their trial's end, f there becomes the next
@@ -193,10 +175,7 @@ fn write_back<P: Pair54, const W: usize, const N: usize>(
 ) {
     st.ends.t = r.t[l];
     st.ends.x = x;
-    st.h = r.h[l];
-    st.ln_facold = r.ln_facold[l];
-    st.last_rejected = r.last_rejected[l];
-    st.stats = r.stats[l];
+    st.ctl = r.ctl[l];
     st.non_finite = non_finite;
 }
 
