@@ -271,7 +271,7 @@ impl<const W: usize> Lanes<W> {
     }
 }
 
-/// `a · b + c` lane by lane, through [`crate::fma`]: fused (one rounding) where the
+/// `a · b + c` lane by lane, through [`crate::fma()`]: fused (one rounding) where the
 /// target has the instruction, exactly as the `f64` laws are.
 #[inline(always)]
 #[must_use]

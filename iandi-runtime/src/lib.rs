@@ -5,7 +5,7 @@
 //!   Butcher tableaus in [`tableau`]),
 //!   drivers [`solve`] and [`solve_dense`].
 //! - [`hybrid`]: events that stop the integrator exactly ([`Hybrid`],
-//!   [`simulate`], [`Schedule`], [`Periodic`], [`Scheduled`], [`Zoh`]).
+//!   [`simulate()`], [`Schedule`], [`Periodic`], [`Scheduled`], [`Zoh`]).
 //! - [`record`]: [`Recording`] with named channels and CSV export;
 //!   [`metrics`]: settling time, overshoot, IAE, ISE, peak, final error.
 //! - [`plot`]: [`Figure`]s (SVG/PNG) for papers.

@@ -670,18 +670,28 @@ pub(crate) fn solve_lanes<const W: usize, const N: usize, Sys, P, I, F>(
                 }
             }
         }
-        // Accepted lanes move to their trial's end, and f there (the last stage) is
-        // the next trial's first (FSAL). Usually every lane is accepted: then whole
-        // vectors move (a lane written alone and then read in a vector stalls the load).
-        if accepted.iter().all(|&a| a) {
-            x = x_new;
-            k[0] = k[6];
-        } else {
-            for l in (0..W).filter(|&l| accepted[l]) {
-                for i in 0..N {
-                    x[i].0[l] = x_new[i].0[l];
-                    k[0][i].0[l] = k[6][i].0[l];
-                }
+        advance(&accepted, &mut x, &mut k, &x_new);
+    }
+}
+
+/// The lanes in `accepted` move to their trial's end `x_new`, and `f` there (the last
+/// stage) becomes the next trial's first (FSAL). Usually every lane is accepted: then
+/// whole vectors move (a lane written alone and then read in a vector stalls the load).
+#[inline(always)]
+fn advance<const W: usize, const N: usize>(
+    accepted: &[bool; W],
+    x: &mut [Lanes<W>; N],
+    k: &mut [[Lanes<W>; N]; 7],
+    x_new: &[Lanes<W>; N],
+) {
+    if accepted.iter().all(|&a| a) {
+        *x = *x_new;
+        k[0] = k[6];
+    } else {
+        for l in (0..W).filter(|&l| accepted[l]) {
+            for i in 0..N {
+                x[i].0[l] = x_new[i].0[l];
+                k[0][i].0[l] = k[6][i].0[l];
             }
         }
     }

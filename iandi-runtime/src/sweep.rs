@@ -276,14 +276,14 @@ pub const SWEEP_LANES: usize = 2;
 /// A [`sweep`] whose runs are all `solve(&sys, t0, x0, t1, method, |_, _| {})` on a
 /// 5(4) pair ([`Dopri5`](crate::Dopri5), [`Tsit5`](crate::Tsit5)), run
 /// [`SWEEP_LANES`] at a time on each thread, one [`Lanes`](crate::Lanes) lane a run
-/// ([`LaneSystem`]): the same results bit for bit as [`sweep`] with that closure, in
+/// ([`LaneSystem`](crate::LaneSystem)): the same results bit for bit as [`sweep`] with that closure, in
 /// less time (BENCHMARKS.md, section 5, has the wing-rock numbers).
 ///
 /// Each stage of the method computes the stage points, the right-hand sides and the
 /// error norms of the runs together, with one vector instruction per operation where
 /// the target has them; each run keeps its own time, step size and controller, so
 /// runs that need more steps simply take more. Every closed loop `design!`
-/// generates (`<Name>Loop`) is a [`LaneSystem`].
+/// generates (`<Name>Loop`) is a [`LaneSystem`](crate::LaneSystem).
 ///
 /// `setup(index, rng)` draws run `index`'s system and initial state from
 /// [`Rng::for_run`]`(seed, index)`; `finish(index, &sys, &solution)` makes its metrics.

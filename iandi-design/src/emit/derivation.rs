@@ -28,9 +28,10 @@ impl Gen<'_> {
         for l in &x.laws {
             let t = x.cx.to_text(l.id);
             let la = x.cx.to_latex(l.id);
-            let line = format!("{} = {}\n", l.name, t);
-            if left_out == 0 && text.len() + line.len() <= DOC_LAW_BYTES {
-                text.push_str(&line);
+            // once a law is left out, so is every later one (no line is built for them)
+            let fits = left_out == 0 && text.len() + l.name.len() + t.len() + 4 <= DOC_LAW_BYTES;
+            if fits {
+                text.push_str(&format!("{} = {}\n", l.name, t));
             } else {
                 left_out += 1;
             }

@@ -6,18 +6,18 @@
 //! run back to the full path with its stepper written back, exactly as the full
 //! path would have left it.
 //!
-//! Each lane's plan is [`Rk54Stepper::plan`]'s arithmetic, operation for operation,
+//! Each lane's plan is [`Rk54Stepper::plan`](super::Rk54Stepper::plan)'s arithmetic, operation for operation,
 //! and its controller is the stepper's own ([`Controller::judge`]), so a run takes the same steps
 //! and reaches the same values as when it runs alone (checked bit for bit by
 //! `designs/tests/lanes.rs` and `iandi-runtime/tests/sweep_lanes.rs`).
 
-use super::{error_norm_lanes, Controller, Lane, Pair54, Rk54, Rk54Stepper, Trial, Verdict};
+use super::{advance, error_norm_lanes, lane_refs, Controller, Lane, Pair54, Rk54, Trial, Verdict};
 use crate::error::SimError;
 use crate::integrate::{check_plant, negligible};
 use crate::lanes::{self, LaneSystem, Lanes};
 use crate::tableau::rk_stages_lanes;
 
-/// The runs of the `W` lanes: the fields of their [`Rk54Stepper`]s that a step in
+/// The runs of the `W` lanes: the fields of their [`Rk54Stepper`](super::Rk54Stepper)s that a step in
 /// mid-span reads and writes.
 struct Runs<const W: usize> {
     t: [f64; W],
@@ -55,7 +55,7 @@ pub(super) fn run<const W: usize, const N: usize, Sys, P, F>(
     P: Pair54,
     F: FnMut(usize, &Sys, Result<crate::integrate::Solution<[f64; N]>, SimError>),
 {
-    let Some(lanes_now) = occupied(slots) else {
+    let Some(lanes_now) = lane_refs(slots, &core::array::from_fn(|l| l)) else {
         return;
     };
     // Local copies: the stages stay in registers and on the stack, not behind the
@@ -105,7 +105,7 @@ pub(super) fn run<const W: usize, const N: usize, Sys, P, F>(
             &mut k,
         );
         let (err2, finite) = error_norm_lanes(method, hl, &x, &x_new, &k);
-        // Rk54Stepper::control, lane by lane.
+        // Rk54Stepper::control, lane by lane (the same Controller::judge).
         let mut stop = false;
         for l in 0..W {
             let trial = Trial {
@@ -133,19 +133,7 @@ pub(super) fn run<const W: usize, const N: usize, Sys, P, F>(
                 }
             }
         }
-        // Accepted lanes move to their trial's end, f there becomes the next
-        // trial's first stage (as in solve_lanes).
-        if r.moved.iter().all(|&m| m) {
-            x = x_new;
-            k[0] = k[6];
-        } else {
-            for l in (0..W).filter(|&l| r.moved[l]) {
-                for i in 0..N {
-                    x[i].0[l] = x_new[i].0[l];
-                    k[0][i].0[l] = k[6][i].0[l];
-                }
-            }
-        }
+        advance(&r.moved, &mut x, &mut k, &x_new);
         if stop {
             break;
         }
@@ -154,7 +142,10 @@ pub(super) fn run<const W: usize, const N: usize, Sys, P, F>(
     // Write the steppers back as the full path leaves them.
     for (l, slot) in slots.iter_mut().enumerate() {
         let Some(lane) = slot.as_mut() else { continue };
-        write_back(&mut lane.st, &r, l, lanes::lane(&x, l), non_finite[l]);
+        lane.st.ends.t = r.t[l];
+        lane.st.ends.x = lanes::lane(&x, l);
+        lane.st.ctl = r.ctl[l];
+        lane.st.non_finite = non_finite[l];
         lane.remaining = if r.moved[l] { None } else { Some(t1 - r.t[l]) };
         if let Some(e) = failed[l].take() {
             if let Some(gone) = slot.take() {
@@ -162,30 +153,4 @@ pub(super) fn run<const W: usize, const N: usize, Sys, P, F>(
             }
         }
     }
-}
-
-/// The stepper of lane `l` after the steady steps: its time, state, step size,
-/// controller and statistics.
-fn write_back<P: Pair54, const W: usize, const N: usize>(
-    st: &mut Rk54Stepper<[f64; N], P>,
-    r: &Runs<W>,
-    l: usize,
-    x: [f64; N],
-    non_finite: Option<(f64, [f64; N])>,
-) {
-    st.ends.t = r.t[l];
-    st.ends.x = x;
-    st.ctl = r.ctl[l];
-    st.non_finite = non_finite;
-}
-
-/// Every lane's run, or `None` if a lane is empty.
-fn occupied<Sys: LaneSystem<N>, P: Pair54, const W: usize, const N: usize>(
-    slots: &[Option<Lane<Sys, P>>; W],
-) -> Option<[&Lane<Sys, P>; W]> {
-    let mut out: [Option<&Lane<Sys, P>>; W] = [None; W];
-    for (o, s) in out.iter_mut().zip(slots) {
-        *o = Some(s.as_ref()?);
-    }
-    Some(out.map(|o| o.expect("filled above")))
 }
