@@ -393,7 +393,7 @@ pub fn c_files(
         "subexpressions and evaluation order), printed as C.".into(),
     ]));
     let _ = writeln!(c, "#include <math.h>\n#include \"{pre}.h\"\n");
-    c.push_str(&helpers(d));
+    c.push_str(&helpers(d, &model.rules()));
     c.push('\n');
     for (_, s, b) in &fns {
         let b = mark_unused(s, b);

@@ -18,7 +18,6 @@
 #![forbid(unsafe_code)]
 
 pub mod c;
-pub mod eval;
 pub mod fmu;
 pub mod model;
 pub mod nostd;

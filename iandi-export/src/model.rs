@@ -116,6 +116,24 @@ pub fn snake(name: &str) -> String {
 }
 
 impl Model {
+    /// The edge-sensitive rules (`sign`, `min`, `max`, `sat`, each `powi`
+    /// exponent) its programs call, each once: the helper functions a printer writes.
+    pub fn rules(&self) -> Vec<iandi_expr::semantics::Rule> {
+        let mut all: Vec<_> = [
+            &self.beta,
+            &self.control,
+            &self.update,
+            &self.plant,
+            &self.closed,
+        ]
+        .into_iter()
+        .flat_map(iandi_expr::semantics::Rule::used_by)
+        .collect();
+        all.sort();
+        all.dedup();
+        all
+    }
+
     /// The model of a derivation; `name` is the design's struct name.
     pub fn new(name: &str, x: &Derived) -> Model {
         let nm = &x.names;

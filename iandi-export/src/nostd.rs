@@ -87,7 +87,7 @@ pub fn module(m: &Model, precision: Precision) -> Result<String, ExportError> {
         let _ = writeln!(o, "            {}: {},", p.field, d.literal(p.default));
     }
     let _ = writeln!(o, "        }}\n    }}\n}}\n");
-    o.push_str(&helpers(d));
+    o.push_str(&helpers(d, &m.rules()));
     let arr = |n: &str| format!("&[{r}; {n}]");
     let (y, th, u, rr, x, unc) = (
         arr("N_MEASURED"),

@@ -8,8 +8,8 @@
 //! update state and reference (seed 15). At each point the `f32` laws read
 //! the point rounded to `f32`.
 
-use crate::eval::{run, Real};
 use crate::model::Model;
+use iandi_expr::semantics::{run_program as run, Real};
 use iandi_expr::Rng;
 use std::collections::BTreeMap;
 

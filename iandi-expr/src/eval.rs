@@ -5,65 +5,23 @@ use crate::arena::FxMap;
 use crate::error::ExprError;
 use crate::node::{Func, Id, Node};
 use crate::num::Rational;
+use crate::semantics;
 
 /// `v^r` with the same operation choice as the emitted Rust: `powi` for
 /// integer exponents, `sqrt` for `1/2`, `powf` otherwise.
 pub(crate) fn pow_f64(v: f64, r: Rational) -> f64 {
     match r.as_integer() {
-        Some(k) if (i32::MIN as i64..=i32::MAX as i64).contains(&k) => v.powi(k as i32),
+        Some(k) if (i32::MIN as i64..=i32::MAX as i64).contains(&k) => {
+            semantics::scalar::powi(v, k as i32)
+        }
         _ if r == Rational::HALF => v.sqrt(),
         _ => v.powf(r.to_f64()),
     }
 }
 
-/// `sign(v)`: `1`, `-1`, and `v` itself otherwise (so `sign(0) = 0` and NaN stays NaN).
-pub fn sign_f64(v: f64) -> f64 {
-    if v > 0.0 {
-        1.0
-    } else if v < 0.0 {
-        -1.0
-    } else {
-        v
-    }
-}
-
-/// `sat(v, lo, hi) = min(max(v, lo), hi)` with `f64::max`/`f64::min` (never
-/// panics; `hi` when `lo > hi`), and NaN for a NaN `v`, as the emitted code.
-pub fn sat_f64(v: f64, lo: f64, hi: f64) -> f64 {
-    if v.is_nan() {
-        v
-    } else {
-        v.max(lo).min(hi)
-    }
-}
-
-/// Apply a function to float arguments.
+/// Apply a function to float arguments, as [`crate::semantics`] defines it.
 pub fn apply_f64(f: Func, a: &[f64]) -> f64 {
-    match f {
-        Func::Abs => a[0].abs(),
-        Func::Sign => sign_f64(a[0]),
-        Func::Sqrt => a[0].sqrt(),
-        Func::Exp => a[0].exp(),
-        Func::Ln => a[0].ln(),
-        Func::Sin => a[0].sin(),
-        Func::Cos => a[0].cos(),
-        Func::Tan => a[0].tan(),
-        Func::Atan => a[0].atan(),
-        Func::Atan2 => a[0].atan2(a[1]),
-        Func::Asin => a[0].asin(),
-        Func::Acos => a[0].acos(),
-        Func::Tanh => a[0].tanh(),
-        Func::Min => a[0].min(a[1]),
-        Func::Max => a[0].max(a[1]),
-        Func::Sat => sat_f64(a[0], a[1], a[2]),
-        Func::Ite(c) => {
-            if c.holds(a[0], a[1]) {
-                a[2]
-            } else {
-                a[3]
-            }
-        }
-    }
+    semantics::apply(f, a)
 }
 
 impl Ctx {

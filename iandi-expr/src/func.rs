@@ -254,13 +254,7 @@ impl Ctx {
             Node::Num(n) => {
                 let v = n.to_f64();
                 if n.is_float() {
-                    return self.float(if v > 0.0 {
-                        1.0
-                    } else if v < 0.0 {
-                        -1.0
-                    } else {
-                        v
-                    });
+                    return self.float(crate::semantics::scalar::sign(v));
                 }
                 self.int(if v > 0.0 {
                     1
@@ -315,15 +309,19 @@ impl Ctx {
             return a;
         }
         if let (Some(x), Some(y)) = (self.as_num(a), self.as_num(b)) {
+            if x.is_float() || y.is_float() {
+                // the run-time rule, NaN and signed zeros included
+                let (p, q) = (x.to_f64(), y.to_f64());
+                return self.float(match f {
+                    Func::Min => crate::semantics::scalar::min(p, q),
+                    _ => crate::semantics::scalar::max(p, q),
+                });
+            }
             let take_a = match f {
                 Func::Min => x.total_cmp(y).is_le(),
                 _ => x.total_cmp(y).is_ge(),
             };
-            let pick = if take_a { x } else { y };
-            if x.is_float() || y.is_float() {
-                return self.float(pick.to_f64());
-            }
-            return self.num(pick);
+            return self.num(if take_a { x } else { y });
         }
         let (a, b) = if self.cmp_base(a, b).is_le() {
             (a, b)
@@ -343,17 +341,17 @@ impl Ctx {
         self.minmax(Func::Max, a, b)
     }
 
-    /// Saturation `sat(v, lo, hi) = min(max(v, lo), hi)`; defined (no panic,
-    /// no NaN from the bounds' order) even when `lo > hi`: then it is `hi`.
+    /// Saturation `sat(v, lo, hi) = min(max(v, lo), hi)` (NaN for a NaN `v`,
+    /// `hi` when `lo > hi`: [`crate::semantics::sat`]). Folded only when all
+    /// three are numbers: `sat(v, 3, 1)` stays, since it is NaN for a NaN `v`.
     pub fn sat(&mut self, v: Id, lo: Id, hi: Id) -> Id {
-        if let (Some(l), Some(h)) = (self.as_num(lo), self.as_num(hi)) {
-            if l.total_cmp(h).is_gt() {
-                return hi;
+        if let (Some(x), Some(l), Some(h)) = (self.as_num(v), self.as_num(lo), self.as_num(hi)) {
+            if x.is_float() || l.is_float() || h.is_float() {
+                let r = crate::semantics::scalar::sat(x.to_f64(), l.to_f64(), h.to_f64());
+                return self.float(r);
             }
-            if self.as_num(v).is_some() {
-                let m = self.max(v, lo);
-                return self.min(m, hi);
-            }
+            let m = self.max(v, lo);
+            return self.min(m, hi);
         }
         self.raw(Func::Sat, vec![v, lo, hi])
     }

@@ -43,6 +43,7 @@ mod parse;
 mod poly;
 mod print;
 pub mod rng;
+pub mod semantics;
 mod simplify;
 mod subs;
 

@@ -176,7 +176,7 @@ fn function_symmetries_and_folding() {
         min(y, x)                        => min(x, y)
         max(2, 3)                        => 3
         sat(5, 0, 1)                     => 1
-        sat(x, 2, 1)                     => 1  // lo > hi saturates to hi
+        sat(x, 2, 1)                     => sat(x, 2, 1)  // kept: a NaN x gives NaN, not hi
         ite(1 < 2, x, y)                 => x
         ite(x < y, z, z)                 => z
     ",

@@ -67,14 +67,23 @@ fn sign_sat_min_max_ite_never_panic_forms() {
     let (t, n) = emit_text(&["sign(x - y)", "sat(u, lo, hi)", "ite(x <= y, a, b)"]);
     assert!(!t.contains("clamp"), "{t}");
     assert!(!t.contains("signum"), "{t}");
-    // NaN propagates: a NaN law must not read as the lower bound.
+    // Without a runtime path the rules of `iandi_expr::semantics` are written
+    // out as blocks: `sat` keeps a NaN (a NaN law must not read as the lower
+    // bound), `sign` keeps a NaN and gives +0 for ±0.
     assert!(
-        t.contains("if u . is_nan () { u } else { u . max (lo) . min (hi) }"),
+        t.contains("let __v : f64 = u ; let __lo : f64 = lo ; let __hi : f64 = hi ;"),
+        "{t}"
+    );
+    assert!(t.contains("let __m16 : bool = __v . is_nan () ; let __v17 : f64 = if __m16 { __v } else { __v15 }"), "{t}");
+    assert!(
+        t.contains(
+            "let __v : f64 = __t0 ; let __m0 : bool = __v > 0.0_f64 ; let __m1 : bool = __v < 0.0_f64 ; let __v2 : f64 = if __m1 { - 1.0_f64 } else { 0.0_f64 }"
+        ),
         "{t}"
     );
     assert!(
         t.contains(
-            "if __t0 . is_nan () { __t0 } else { ((__t0 > 0.0_f64) as i32 - (__t0 < 0.0_f64) as i32) as f64 }"
+            "let __m4 : bool = __v . is_nan () ; let __v5 : f64 = if __m4 { __v } else { __v3 }"
         ),
         "{t}"
     );
@@ -95,10 +104,12 @@ fn functions_are_f64_methods() {
         "tanh ()",
         "abs ()",
         "y . atan2 (x)",
-        "x . min (y)",
+        // `min` is the rule (NaN ignored, −0 below +0), not `f64::min`
+        "let __a : f64 = x ; let __b : f64 = y ; let __m0 : bool = __b < __a ;",
     ] {
         assert!(t.contains(m), "{m} missing in {t}");
     }
+    assert!(!t.contains(". min ("), "{t}");
 }
 
 #[test]
@@ -289,10 +300,9 @@ fn sat_of_nan_is_nan_in_eval_and_a_non_atomic_argument_is_evaluated_once() {
     assert_eq!(at(-5.0, 1.0), -1.0);
     assert_eq!(at(f64::INFINITY, 1.0), 1.0);
     let (t, _) = emit_text(&["sat(x / y, -1, 1)"]);
-    assert!(
-        t.contains("let __sat : f64 = x / y ; if __sat . is_nan () { __sat }"),
-        "{t}"
-    );
+    assert!(t.contains("let __v : f64 = x / y ;"), "{t}");
+    assert_eq!(t.matches("x / y").count(), 1, "{t}");
+    assert!(t.contains("if __m16 { __v } else { __v15 }"), "{t}");
 }
 
 #[test]
@@ -302,7 +312,7 @@ fn two_term_sums_with_a_product_become_fused_multiply_adds() {
         let mut cx = Ctx::new();
         let e = cx.parse(src).unwrap();
         let p = emit::optimize(&emit::program(&cx, &[e]));
-        emit::lower_program_fma(&p, &sym, &fma).outputs[0].to_string()
+        emit::lower_program_fma(&p, &sym, &fma, &quote!(rt::semantics)).outputs[0].to_string()
     };
     assert_eq!(text("a*b + c"), "rt :: fma (a , b , c)");
     // a subtracted product, a subtracted addend: negated operands (exact)

@@ -3,6 +3,7 @@
 
 use iandi_expr::emit::c::{helpers, print_program, Dialect, Lang, Precision, PrintError};
 use iandi_expr::emit::{optimize, program};
+use iandi_expr::semantics::Rule;
 use iandi_expr::{Cmp, Ctx};
 
 const C64: Dialect = Dialect {
@@ -42,8 +43,9 @@ fn functions_literals_and_powers_have_their_c_forms() {
     let lo = cx.float(0.1);
     let hi = cx.int(1);
     let sat = cx.sat(x, lo, hi);
-    assert_eq!(text(&cx, sat, C64), "fmin(fmax(p->x, 0.1), 1.0)");
-    assert_eq!(text(&cx, sat, C32), "fminf(fmaxf(p->x, 0.1f), 1.0f)");
+    // `sat` is the helper of the one rule (NaN kept), not fmin/fmax
+    assert_eq!(text(&cx, sat, C64), "iandi_sat(p->x, 0.1, 1.0)");
+    assert_eq!(text(&cx, sat, C32), "iandi_sat(p->x, 0.1f, 1.0f)");
     let third = cx.rat(1, 3);
     let e = cx.mul(&[third, x]);
     assert!(
@@ -52,7 +54,8 @@ fn functions_literals_and_powers_have_their_c_forms() {
         text(&cx, e, C64)
     );
     let x3 = cx.powi(x, 3);
-    assert_eq!(text(&cx, x3, C64), "iandi_powi(p->x, 3)");
+    // one helper per exponent: the multiplication chain of the one `powi` rule
+    assert_eq!(text(&cx, x3, C64), "iandi_powi_3(p->x)");
     let ab = cx.abs(x);
     assert_eq!(text(&cx, ab, C64), "fabs(p->x)");
     let ln = cx.ln(x);
@@ -74,10 +77,17 @@ fn sign_and_ite_are_helpers_and_conditionals() {
         text(&cx, ite, R64),
         "if p->x < 0.0_f64 { p->y } else { 1.0_f64 }"
     );
-    // Helpers exist in both languages and precisions.
-    assert!(helpers(C64).contains("static inline double iandi_powi(double x, int n)"));
-    assert!(helpers(C32).contains("static inline float iandi_sign(float v)"));
-    assert!(helpers(R64).contains("fn iandi_powi(mut x: f64, mut n: i32) -> f64"));
+    // Only the helpers asked for are written, in both languages and precisions.
+    let h = helpers(C64, &[Rule::Powi(-3), Rule::Sat]);
+    assert!(
+        h.contains("static inline double iandi_powi_m3(double x)"),
+        "{h}"
+    );
+    assert!(h.contains("static inline double iandi_sat(double v, double lo, double hi)"));
+    assert!(!h.contains("iandi_sign"), "{h}");
+    assert!(helpers(C32, &[Rule::Sign]).contains("static inline float iandi_sign(float v)"));
+    assert!(helpers(R64, &[Rule::Powi(2)]).contains("fn iandi_powi_2(x: f64) -> f64"));
+    assert_eq!(helpers(C64, &[]), "");
 }
 
 #[test]

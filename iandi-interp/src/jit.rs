@@ -8,12 +8,11 @@
 //!
 //! - `+ - * /`, negation, `abs` and `sqrt` are native instructions (IEEE
 //!   correctly rounded, as Rust's);
-//! - `powi` is unrolled at compile time into the square-and-multiply sequence
-//!   of [`crate::tape`] (LLVM's expansion of a constant exponent);
-//! - `min(a, b)` / `max(a, b)` return the other operand when one is NaN and
-//!   the first of equal ones (±0), as the compiled `f64::min`/`max`; `sat(v, lo, hi)` is NaN for a NaN `v` and otherwise
-//!   `v.max(lo).min(hi)`, `sign` keeps NaN and maps ±0 to +0, `ite` compares
-//!   with ordered comparisons (false on NaN) and selects: branch-free selects;
+//! - `powi`, `sign`, `min`, `max`, `sat` and `ite` are the rules of
+//!   `iandi_expr::semantics`, written by that module's generic definitions on a
+//!   [`Machine`] whose primitives are Cranelift's IEEE instructions (`fmul`,
+//!   ordered `fcmp`, `select`, the sign bit by `bitcast`): branch-free selects,
+//!   `powi` unrolled for its constant exponent;
 //! - `exp ln sin cos tan atan asin acos tanh atan2 powf` are calls to
 //!   `extern "C"` wrappers of the `f64` methods (registered as symbols with the
 //!   JIT), so results are bit-identical with the compiled loop.
@@ -24,7 +23,7 @@
 //! [`Inputs`] says. [`Code`] owns the machine code and frees it when dropped.
 
 use crate::tape::{Op, Reg, Tape, F1};
-use cranelift_codegen::ir::condcodes::FloatCC;
+use cranelift_codegen::ir::condcodes::{FloatCC, IntCC};
 use cranelift_codegen::ir::{
     types, AbiParam, FuncRef, InstBuilder, MemFlagsData, Signature, Value,
 };
@@ -32,6 +31,7 @@ use cranelift_codegen::settings::{self, Configurable};
 use cranelift_frontend::{FunctionBuilder, FunctionBuilderContext};
 use cranelift_jit::{JITBuilder, JITModule};
 use cranelift_module::{default_libcall_names, FuncId, Linkage, Module};
+use iandi_expr::semantics::{self, Machine};
 use iandi_expr::Cmp;
 use std::collections::HashMap;
 use std::sync::Mutex;
@@ -445,17 +445,6 @@ impl Emitter<'_> {
         fb.inst_results(inst)[0]
     }
 
-    /// `a.min(b)` (`max`: `cc` = `gt`): `b` when it is strictly better or `a`
-    /// is NaN, else `a` — so the other operand when one is NaN, and the first
-    /// of equal operands (`min(-0, +0)` is -0, `min(+0, -0)` is +0), as the
-    /// compiled `f64::min`/`max`.
-    fn minmax(fb: &mut FunctionBuilder, cc: FloatCC, a: Value, b: Value) -> Value {
-        let better = fb.ins().fcmp(cc, b, a);
-        let a_nan = fb.ins().fcmp(FloatCC::Unordered, a, a);
-        let take_b = fb.ins().bor(better, a_nan);
-        fb.ins().select(take_b, b, a)
-    }
-
     fn op(
         &mut self,
         fb: &mut FunctionBuilder,
@@ -495,36 +484,8 @@ impl Emitter<'_> {
                 (d, fb.ins().fmul(a, a))
             }
             Op::Powi(d, a, n) => {
-                // tape::powi, unrolled: r = 1; for each bit from the low
-                // one: r *= a if set; a *= a while bits remain; 1 / r if n < 0.
-                // `1.0 * a` is `a` exactly, so the first product is skipped.
-                let mut a = self.get(fb, a)?;
-                let mut bits = n.unsigned_abs();
-                let mut r: Option<Value> = None;
-                loop {
-                    if bits & 1 == 1 {
-                        r = Some(match r {
-                            None => a,
-                            Some(r) => fb.ins().fmul(r, a),
-                        });
-                    }
-                    bits >>= 1;
-                    if bits == 0 {
-                        break;
-                    }
-                    a = fb.ins().fmul(a, a);
-                }
-                let r = match r {
-                    Some(r) => r,
-                    None => fb.ins().f64const(1.0),
-                };
-                let v = if n < 0 {
-                    let one = fb.ins().f64const(1.0);
-                    fb.ins().fdiv(one, r)
-                } else {
-                    r
-                };
-                (d, v)
+                let a = self.get(fb, a)?;
+                (d, semantics::powi(&mut Cl(fb), a, n))
             }
             Op::Powf(d, a, b) => {
                 let (a, b) = (self.get(fb, a)?, self.get(fb, b)?);
@@ -545,45 +506,70 @@ impl Emitter<'_> {
             }
             Op::Min(d, a, b) => {
                 let (a, b) = (self.get(fb, a)?, self.get(fb, b)?);
-                (d, Self::minmax(fb, FloatCC::LessThan, a, b))
+                (d, semantics::min(&mut Cl(fb), a, b))
             }
             Op::Max(d, a, b) => {
                 let (a, b) = (self.get(fb, a)?, self.get(fb, b)?);
-                (d, Self::minmax(fb, FloatCC::GreaterThan, a, b))
+                (d, semantics::max(&mut Cl(fb), a, b))
             }
             Op::Sat(d, v, lo, hi) => {
                 let (v, lo, hi) = (self.get(fb, v)?, self.get(fb, lo)?, self.get(fb, hi)?);
-                let m = Self::minmax(fb, FloatCC::GreaterThan, v, lo);
-                let s = Self::minmax(fb, FloatCC::LessThan, m, hi);
-                let v_nan = fb.ins().fcmp(FloatCC::Unordered, v, v);
-                (d, fb.ins().select(v_nan, v, s))
+                (d, semantics::sat(&mut Cl(fb), v, lo, hi))
             }
             Op::Sign(d, a) => {
                 let a = self.get(fb, a)?;
-                let zero = fb.ins().f64const(0.0);
-                let one = fb.ins().f64const(1.0);
-                let minus = fb.ins().f64const(-1.0);
-                let gt = fb.ins().fcmp(FloatCC::GreaterThan, a, zero);
-                let lt = fb.ins().fcmp(FloatCC::LessThan, a, zero);
-                let neg = fb.ins().select(lt, minus, zero);
-                let s = fb.ins().select(gt, one, neg);
-                let nan = fb.ins().fcmp(FloatCC::Unordered, a, a);
-                (d, fb.ins().select(nan, a, s))
+                (d, semantics::sign(&mut Cl(fb), a))
             }
             Op::Ite(c, d, a, b, th, el) => {
                 let (a, b) = (self.get(fb, a)?, self.get(fb, b)?);
                 let (th, el) = (self.get(fb, th)?, self.get(fb, el)?);
-                let cc = match c {
-                    Cmp::Lt => FloatCC::LessThan,
-                    Cmp::Le => FloatCC::LessThanOrEqual,
-                    Cmp::Gt => FloatCC::GreaterThan,
-                    Cmp::Ge => FloatCC::GreaterThanOrEqual,
-                };
-                let take = fb.ins().fcmp(cc, a, b);
-                (d, fb.ins().select(take, th, el))
+                (d, semantics::ite(&mut Cl(fb), c, a, b, th, el))
             }
         };
         self.vals.insert(d, v);
         Ok(())
+    }
+}
+
+/// The rules of `iandi_expr::semantics` written as Cranelift instructions:
+/// each primitive is the IEEE instruction of the same meaning.
+struct Cl<'a, 'b>(&'a mut FunctionBuilder<'b>);
+
+impl Machine for Cl<'_, '_> {
+    type V = Value;
+    type M = Value;
+    fn lit(&mut self, v: f64) -> Value {
+        self.0.ins().f64const(v)
+    }
+    fn mul(&mut self, a: Value, b: Value) -> Value {
+        self.0.ins().fmul(a, b)
+    }
+    fn div(&mut self, a: Value, b: Value) -> Value {
+        self.0.ins().fdiv(a, b)
+    }
+    fn cmp(&mut self, c: Cmp, a: Value, b: Value) -> Value {
+        let cc = match c {
+            Cmp::Lt => FloatCC::LessThan,
+            Cmp::Le => FloatCC::LessThanOrEqual,
+            Cmp::Gt => FloatCC::GreaterThan,
+            Cmp::Ge => FloatCC::GreaterThanOrEqual,
+        };
+        self.0.ins().fcmp(cc, a, b)
+    }
+    fn eq(&mut self, a: Value, b: Value) -> Value {
+        self.0.ins().fcmp(FloatCC::Equal, a, b)
+    }
+    fn is_nan(&mut self, a: Value) -> Value {
+        self.0.ins().fcmp(FloatCC::Unordered, a, a)
+    }
+    fn sign_bit(&mut self, a: Value) -> Value {
+        let bits = self.0.ins().bitcast(types::I64, MemFlagsData::new(), a);
+        self.0.ins().icmp_imm_s(IntCC::SignedLessThan, bits, 0)
+    }
+    fn and(&mut self, a: Value, b: Value) -> Value {
+        self.0.ins().band(a, b)
+    }
+    fn select(&mut self, m: Value, a: Value, b: Value) -> Value {
+        self.0.ins().select(m, a, b)
     }
 }

@@ -3,14 +3,13 @@
 //!
 //! Every operation evaluates what the emitted Rust evaluates, in the same
 //! order (`iandi-expr/src/emit/lower.rs`): sums and products fold from the
-//! left, `(n1·n2)/(d1·d2)`, an empty numerator is `1.0`, `powi` squares and
-//! multiplies the way LLVM expands a constant exponent, `sign` keeps NaN and
-//! maps ±0 to +0, `sat(v, lo, hi)` is NaN for a NaN `v` and otherwise
-//! `v.max(lo).min(hi)` (`min`/`max` return the other operand when one is NaN,
-//! as `f64::min`/`max`). Both branches of an
-//! `ite` are computed (they have no side effects) and one is selected.
+//! left, `(n1·n2)/(d1·d2)`, an empty numerator is `1.0`; `powi`, `sign`,
+//! `min`, `max`, `sat` and `ite` are the rules of `iandi_expr::semantics`,
+//! called, not restated. Both branches of an `ite` are computed (they have no
+//! side effects) and one is selected.
 
 use iandi_expr::emit::{binding_latency, fma_split, FmaSplit, IrExpr, Program};
+use iandi_expr::semantics::scalar as rule;
 use iandi_expr::{Cmp, Func, Num};
 use iandi_runtime::{fma, FMA_FUSED as FUSED};
 use std::collections::HashMap;
@@ -360,30 +359,6 @@ pub struct Tape {
     ops: Vec<Op>,
 }
 
-/// `x.powi(n)` as LLVM expands a constant exponent (and compiler-rt's
-/// `__powidf2` computes it): square-and-multiply from the low bit, then the
-/// reciprocal for a negative exponent.
-#[inline]
-fn powi(mut a: f64, n: i32) -> f64 {
-    let mut b = n.unsigned_abs();
-    let mut r = 1.0;
-    loop {
-        if b & 1 == 1 {
-            r *= a;
-        }
-        b >>= 1;
-        if b == 0 {
-            break;
-        }
-        a *= a;
-    }
-    if n < 0 {
-        1.0 / r
-    } else {
-        r
-    }
-}
-
 impl Tape {
     /// Number of registers.
     pub fn n_regs(&self) -> usize {
@@ -438,7 +413,7 @@ impl Tape {
                     let v = r[a as usize];
                     r[d as usize] = v * v;
                 }
-                Op::Powi(d, a, n) => r[d as usize] = powi(r[a as usize], n),
+                Op::Powi(d, a, n) => r[d as usize] = rule::powi(r[a as usize], n),
                 Op::Powf(d, a, b) => r[d as usize] = r[a as usize].powf(r[b as usize]),
                 Op::Call(f, d, a) => {
                     let v = r[a as usize];
@@ -457,48 +432,17 @@ impl Tape {
                     };
                 }
                 Op::Atan2(d, y, x) => r[d as usize] = r[y as usize].atan2(r[x as usize]),
-                Op::Min(d, a, b) => r[d as usize] = r[a as usize].min(r[b as usize]),
-                Op::Max(d, a, b) => r[d as usize] = r[a as usize].max(r[b as usize]),
+                Op::Min(d, a, b) => r[d as usize] = rule::min(r[a as usize], r[b as usize]),
+                Op::Max(d, a, b) => r[d as usize] = rule::max(r[a as usize], r[b as usize]),
                 Op::Sat(d, v, lo, hi) => {
-                    let x = r[v as usize];
-                    r[d as usize] = if x.is_nan() {
-                        x
-                    } else {
-                        x.max(r[lo as usize]).min(r[hi as usize])
-                    };
+                    r[d as usize] = rule::sat(r[v as usize], r[lo as usize], r[hi as usize]);
                 }
-                Op::Sign(d, a) => {
-                    let v = r[a as usize];
-                    r[d as usize] = if v.is_nan() {
-                        v
-                    } else {
-                        ((v > 0.0) as i32 - (v < 0.0) as i32) as f64
-                    };
-                }
+                Op::Sign(d, a) => r[d as usize] = rule::sign(r[a as usize]),
                 Op::Ite(c, d, a, b, th, el) => {
                     let (x, y) = (r[a as usize], r[b as usize]);
-                    let take = match c {
-                        Cmp::Lt => x < y,
-                        Cmp::Le => x <= y,
-                        Cmp::Gt => x > y,
-                        Cmp::Ge => x >= y,
-                    };
-                    r[d as usize] = if take { r[th as usize] } else { r[el as usize] };
+                    r[d as usize] = rule::ite(c, x, y, r[th as usize], r[el as usize]);
                 }
             }
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::powi;
-
-    #[test]
-    fn powi_matches_std_on_exact_cases() {
-        assert_eq!(powi(2.0, 10), 1024.0);
-        assert_eq!(powi(2.0, -2), 0.25);
-        assert_eq!(powi(3.0, 0), 1.0);
-        assert_eq!(powi(-1.5, 3), -3.375);
     }
 }

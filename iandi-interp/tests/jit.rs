@@ -1,5 +1,5 @@
-//! The JIT's operations against the tape's and against the Rust the emitter
-//! writes for them (`iandi-expr/src/emit/lower.rs`), on special values: NaN,
+//! The JIT's operations against the tape's and against the one definition of
+//! each rule (`iandi_expr::semantics`), on special values: NaN,
 //! ±∞, ±0, subnormals, large and ordinary numbers. `sat`, `sign`, `min`, `max`
 //! and `ite` select by comparisons, whose NaN cases are the ones a native
 //! `minsd`/`maxsd` or a NaN-propagating `fmin` would get wrong; the calls
@@ -7,6 +7,7 @@
 //! and multiply in the tape's order.
 
 use iandi_expr::emit::{optimize, program};
+use iandi_expr::semantics::scalar as rule;
 use iandi_expr::Ctx;
 use iandi_interp::jit::compile_tape;
 use iandi_interp::tape::{Builder, Reg};
@@ -113,40 +114,26 @@ fn check_with(text: &str, arity: usize, want: Option<&Want<'_>>) {
 
 #[test]
 fn min_and_max_return_the_other_operand_for_nan() {
-    check("min(a, b)", 2, &|v| v[0].min(v[1]));
-    check("max(a, b)", 2, &|v| v[0].max(v[1]));
+    check("min(a, b)", 2, &|v| rule::min(v[0], v[1]));
+    check("max(a, b)", 2, &|v| rule::max(v[0], v[1]));
     check("min(a, b) * 2 + max(a, 1)", 2, &|v| {
-        v[0].min(v[1]) * 2.0 + v[0].max(1.0)
+        rule::min(v[0], v[1]) * 2.0 + rule::max(v[0], 1.0)
     });
 }
 
 #[test]
 fn sat_propagates_a_nan_value_and_ignores_a_nan_bound() {
-    // lower.rs: `if v.is_nan() { v } else { v.max(lo).min(hi) }`
-    let sat = |v: f64, lo: f64, hi: f64| {
-        if v.is_nan() {
-            v
-        } else {
-            v.max(lo).min(hi)
-        }
-    };
-    check("sat(a, b, c)", 3, &|v| sat(v[0], v[1], v[2]));
-    check("sat(a, -1, 1)", 1, &|v| sat(v[0], -1.0, 1.0));
-    check("sat(a * b, -2, 3)", 2, &|v| sat(v[0] * v[1], -2.0, 3.0));
+    check("sat(a, b, c)", 3, &|v| rule::sat(v[0], v[1], v[2]));
+    check("sat(a, -1, 1)", 1, &|v| rule::sat(v[0], -1.0, 1.0));
+    check("sat(a * b, -2, 3)", 2, &|v| {
+        rule::sat(v[0] * v[1], -2.0, 3.0)
+    });
 }
 
 #[test]
 fn sign_keeps_nan_and_maps_both_zeros_to_plus_zero() {
-    // lower.rs: `if v.is_nan() { v } else { ((v > 0) as i32 - (v < 0) as i32) as f64 }`
-    let sign = |v: f64| {
-        if v.is_nan() {
-            v
-        } else {
-            ((v > 0.0) as i32 - (v < 0.0) as i32) as f64
-        }
-    };
-    check("sign(a)", 1, &|v| sign(v[0]));
-    check("sign(a - b)", 2, &|v| sign(v[0] - v[1]));
+    check("sign(a)", 1, &|v| rule::sign(v[0]));
+    check("sign(a - b)", 2, &|v| rule::sign(v[0] - v[1]));
 }
 
 #[test]

@@ -51,6 +51,8 @@
 use core::ops::{Add, Div, Mul, Neg, Sub};
 
 use crate::system::OdeSystem;
+use iandi_expr::semantics::{self as rules, Machine};
+use iandi_expr::Cmp;
 
 /// `W` values of `f64`, one per run; every operation works lane by lane and is
 /// the `f64` operation of the same name on each lane (bit for bit).
@@ -165,27 +167,7 @@ impl<const W: usize> Lanes<W> {
     #[inline(always)]
     #[must_use]
     pub fn powi(self, n: i32) -> Self {
-        let mut bits = n.unsigned_abs();
-        let mut square = self;
-        let mut acc: Option<Self> = None;
-        while bits != 0 {
-            if bits & 1 == 1 {
-                acc = Some(match acc {
-                    Some(a) => a * square,
-                    None => square,
-                });
-            }
-            bits >>= 1;
-            if bits != 0 {
-                square = square * square;
-            }
-        }
-        let p = acc.unwrap_or(Lanes([1.0; W]));
-        if n < 0 {
-            Lanes([1.0; W]) / p
-        } else {
-            p
-        }
+        rules::powi(&mut LaneMachine::<W>, self, n)
     }
 
     lane_binary_methods! {
@@ -193,81 +175,118 @@ impl<const W: usize> Lanes<W> {
         powf,
         /// `atan2(self, other)` ([`f64::atan2`] on each lane).
         atan2,
-        /// [`f64::min`] on each lane (a NaN lane takes the other value).
-        min,
-        /// [`f64::max`] on each lane (a NaN lane takes the other value).
-        max,
     }
 
-    /// The sign `−1, 0, 1` of each lane; a NaN lane stays NaN (what `design!`'s
-    /// `sign` computes on `f64`).
+    /// `min` on each lane: the rule of [`crate::semantics::min`] (a NaN lane
+    /// takes the other value, `-0 < +0`).
+    #[inline(always)]
+    #[must_use]
+    pub fn min(self, other: Self) -> Self {
+        rules::min(&mut LaneMachine::<W>, self, other)
+    }
+
+    /// `max` on each lane: the rule of [`crate::semantics::max`].
+    #[inline(always)]
+    #[must_use]
+    pub fn max(self, other: Self) -> Self {
+        rules::max(&mut LaneMachine::<W>, self, other)
+    }
+
+    /// The sign `−1, 0, 1` of each lane, `+0` at `±0`, a NaN lane stays NaN:
+    /// the rule of [`crate::semantics::sign`].
     #[inline(always)]
     #[must_use]
     pub fn sign(self) -> Self {
-        // `(v > 0) − (v < 0)` as a difference of selects (vectorises; the same
-        // values as the `i32` form, +0.0 at ±0)
-        self.map(|v| {
-            let pos = if v > 0.0 { 1.0 } else { 0.0 };
-            let neg = if v < 0.0 { 1.0 } else { 0.0 };
-            if v.is_nan() {
-                v
-            } else {
-                pos - neg
-            }
-        })
+        rules::sign(&mut LaneMachine::<W>, self)
     }
 
-    /// Each lane clamped to `[lo, hi]`; a NaN lane stays NaN (what `design!`'s
-    /// `sat` computes on `f64`; no panic for `lo > hi`).
+    /// Each lane clamped to `[lo, hi]`; a NaN lane stays NaN: the rule of
+    /// [`crate::semantics::sat`] (no panic for `lo > hi`).
     #[inline(always)]
     #[must_use]
     pub fn sat(self, lo: Self, hi: Self) -> Self {
-        let mut out = self.0;
-        for ((v, l), h) in out.iter_mut().zip(lo.0).zip(hi.0) {
-            if !v.is_nan() {
-                *v = v.max(l).min(h);
-            }
-        }
-        Lanes(out)
+        rules::sat(&mut LaneMachine::<W>, self, lo, hi)
     }
 
     /// Lane by lane, `then` where `self < y`, else `other`.
     #[inline(always)]
     #[must_use]
     pub fn ite_lt(self, y: Self, then: Self, other: Self) -> Self {
-        Self::select(self, y, then, other, |a, b| a < b)
+        rules::ite(&mut LaneMachine::<W>, Cmp::Lt, self, y, then, other)
     }
 
     /// Lane by lane, `then` where `self ≤ y`, else `other`.
     #[inline(always)]
     #[must_use]
     pub fn ite_le(self, y: Self, then: Self, other: Self) -> Self {
-        Self::select(self, y, then, other, |a, b| a <= b)
+        rules::ite(&mut LaneMachine::<W>, Cmp::Le, self, y, then, other)
     }
 
     /// Lane by lane, `then` where `self > y`, else `other`.
     #[inline(always)]
     #[must_use]
     pub fn ite_gt(self, y: Self, then: Self, other: Self) -> Self {
-        Self::select(self, y, then, other, |a, b| a > b)
+        rules::ite(&mut LaneMachine::<W>, Cmp::Gt, self, y, then, other)
     }
 
     /// Lane by lane, `then` where `self ≥ y`, else `other`.
     #[inline(always)]
     #[must_use]
     pub fn ite_ge(self, y: Self, then: Self, other: Self) -> Self {
-        Self::select(self, y, then, other, |a, b| a >= b)
+        rules::ite(&mut LaneMachine::<W>, Cmp::Ge, self, y, then, other)
     }
+}
 
+/// The rules' primitives on lanes: masks are `[bool; W]`, every primitive is
+/// the `f64` one on each lane (so lane `l` follows the rule bit for bit).
+struct LaneMachine<const W: usize>;
+
+impl<const W: usize> Machine for LaneMachine<W> {
+    type V = Lanes<W>;
+    type M = [bool; W];
     #[inline(always)]
-    fn select(x: Self, y: Self, then: Self, other: Self, test: impl Fn(f64, f64) -> bool) -> Self {
-        Lanes::from_fn(|l| {
-            if test(x.0[l], y.0[l]) {
-                then.0[l]
-            } else {
-                other.0[l]
+    fn lit(&mut self, v: f64) -> Lanes<W> {
+        Lanes([v; W])
+    }
+    #[inline(always)]
+    fn mul(&mut self, a: Lanes<W>, b: Lanes<W>) -> Lanes<W> {
+        a * b
+    }
+    #[inline(always)]
+    fn div(&mut self, a: Lanes<W>, b: Lanes<W>) -> Lanes<W> {
+        a / b
+    }
+    #[inline(always)]
+    fn cmp(&mut self, c: Cmp, a: Lanes<W>, b: Lanes<W>) -> [bool; W] {
+        core::array::from_fn(|l| {
+            let (x, y) = (a.0[l], b.0[l]);
+            match c {
+                Cmp::Lt => x < y,
+                Cmp::Le => x <= y,
+                Cmp::Gt => x > y,
+                Cmp::Ge => x >= y,
             }
         })
+    }
+    #[inline(always)]
+    fn eq(&mut self, a: Lanes<W>, b: Lanes<W>) -> [bool; W] {
+        core::array::from_fn(|l| a.0[l] == b.0[l])
+    }
+    #[inline(always)]
+    fn is_nan(&mut self, a: Lanes<W>) -> [bool; W] {
+        core::array::from_fn(|l| a.0[l].is_nan())
+    }
+    #[inline(always)]
+    fn sign_bit(&mut self, a: Lanes<W>) -> [bool; W] {
+        core::array::from_fn(|l| a.0[l].is_sign_negative())
+    }
+    #[inline(always)]
+    fn and(&mut self, a: [bool; W], b: [bool; W]) -> [bool; W] {
+        core::array::from_fn(|l| a[l] & b[l])
+    }
+    #[inline(always)]
+    fn select(&mut self, m: [bool; W], a: Lanes<W>, b: Lanes<W>) -> Lanes<W> {
+        Lanes::from_fn(|l| if m[l] { a.0[l] } else { b.0[l] })
     }
 }
 

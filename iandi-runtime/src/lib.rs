@@ -46,6 +46,12 @@ pub mod sweep;
 pub mod system;
 pub mod tableau;
 
+/// What `sign`, `min`, `max`, `sat`, `ite` and `powi` compute (NaN, ±0,
+/// `lo > hi`): the rules of `iandi_expr::semantics`, which generated code calls
+/// and every evaluator and exporter follows.
+pub mod semantics {
+    pub use iandi_expr::semantics::scalar::*;
+}
 #[allow(unused_imports)]
 pub use design::*;
 pub use dop853::{Dop853, Dop853Stepper};

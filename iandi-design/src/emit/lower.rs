@@ -13,6 +13,8 @@ pub(super) struct Lowerer<'a> {
     cx: &'a Ctx,
     /// The runtime's fused multiply-add (`<runtime>::fma`).
     fma: TokenStream,
+    /// The runtime's re-export of the rules (`<runtime>::semantics`).
+    rules: TokenStream,
     /// Its lane form (`<runtime>::lanes::fma`) and the lane type (`<runtime>::Lanes::<W>`).
     lanes_fma: TokenStream,
     lanes: TokenStream,
@@ -24,6 +26,7 @@ impl<'a> Lowerer<'a> {
         Lowerer {
             cx,
             fma: quote!(#krate::fma),
+            rules: quote!(#krate::semantics),
             lanes_fma: quote!(#krate::lanes::fma),
             lanes: quote!(#krate::Lanes::<W>),
             missing: RefCell::new(Vec::new()),
@@ -42,13 +45,24 @@ impl<'a> Lowerer<'a> {
 
     /// `bindings; [outs]` for `outs` under `env` (CSE'd by the expression emitter).
     pub fn block(&self, outs: &[Id], env: &Env) -> TokenStream {
-        let code = emit_block_fma(self.cx, outs, &|name: &str| self.sym(env, name), &self.fma);
+        let code = emit_block_fma(
+            self.cx,
+            outs,
+            &|name: &str| self.sym(env, name),
+            &self.fma,
+            &self.rules,
+        );
         array(&code)
     }
 
     /// `bindings; [outputs]` for a program under `env`.
     pub fn lower(&self, program: &Program, env: &Env) -> TokenStream {
-        let code = lower_program_fma(program, &|name: &str| self.sym(env, name), &self.fma);
+        let code = lower_program_fma(
+            program,
+            &|name: &str| self.sym(env, name),
+            &self.fma,
+            &self.rules,
+        );
         array(&code)
     }
 
@@ -59,6 +73,7 @@ impl<'a> Lowerer<'a> {
             program,
             &|name: &str| self.sym(env, name),
             &self.fma,
+            &self.rules,
             &self.lanes_fma,
             &self.lanes,
         );

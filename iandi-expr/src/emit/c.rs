@@ -13,20 +13,22 @@
 //! * literals: the shortest round-trip text (`0.1`, `3.0`; `0.1f` in `float`),
 //!   a non-integer rational `p/q` as `(p.0 / q.0)` (the correctly rounded
 //!   quotient); NaN and infinities as `NAN`, `INFINITY` (C99 `<math.h>`);
-//! * powers: `iandi_powi(x, n)` (binary powering, the algorithm of LLVM's
-//!   `powi` runtime; gcc inlines it for constant `n`), `sqrt`, `pow`;
-//! * functions: `fabs exp log sin cos tan atan asin acos tanh atan2 fmin fmax`
-//!   (`sinf` ... in `float`), `sat(v, lo, hi)` as `fmin(fmax(v, lo), hi)`
-//!   (as the Rust `v.max(lo).min(hi)`: a NaN bound is ignored),
-//!   `sign` as `iandi_sign(v)` (NaN stays NaN, ±0 gives 0), `ite` as
+//! * powers: `iandi_powi_3(x)` (`iandi_powi_m2` for `n = -2`), `sqrt`, `pow`;
+//! * functions: `fabs exp log sin cos tan atan asin acos tanh atan2` (`sinf`
+//!   ... in `float`); `sign`, `min`, `max` and `sat` as `iandi_sign(v)`,
+//!   `iandi_min(a, b)`, `iandi_max(a, b)`, `iandi_sat(v, lo, hi)`; `ite` as
 //!   `(a < b ? then : else)` (Rust: `if a < b { then } else { else }`).
 //!
-//! [`helpers`] gives the `static inline` C functions (or the Rust functions)
-//! `iandi_powi` and `iandi_sign` that the printed code calls.
+//! [`helpers`] writes the helper functions a program calls (`static inline`
+//! in C, plain functions in Rust), each one's body printed from its rule in
+//! [`crate::semantics`], so that the C and `no_std` code compute what the
+//! generated Rust computes, NaN and signed zeros included (`sat(NaN, lo, hi)`
+//! is NaN, `min(-0, +0)` is `-0`).
 
 use super::program::{IrExpr, Program};
 use crate::node::{Cmp, Func};
 use crate::num::Num;
+use crate::semantics::{helper_function, Rule, TextLang};
 
 /// The language printed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -162,68 +164,24 @@ pub fn print_program(
     Ok(Text { bindings, outputs })
 }
 
-/// The helper functions the printed code calls (`iandi_powi`, `iandi_sign`),
-/// as `static inline` C or plain Rust functions.
-pub fn helpers(d: Dialect) -> String {
-    let r = d.real();
-    let one = d.literal(1.0);
-    let zero = d.literal(0.0);
-    match d.lang {
-        Lang::C => format!(
-            "/* x^n by binary powering (the algorithm of LLVM's powi runtime). */\n\
-             static inline {r} iandi_powi({r} x, int n) {{\n\
-             \x20   {r} acc = {one};\n\
-             \x20   int recip = n < 0;\n\
-             \x20   for (;;) {{\n\
-             \x20       if (n & 1) {{\n\
-             \x20           acc *= x;\n\
-             \x20       }}\n\
-             \x20       n /= 2;\n\
-             \x20       if (n == 0) {{\n\
-             \x20           break;\n\
-             \x20       }}\n\
-             \x20       x *= x;\n\
-             \x20   }}\n\
-             \x20   return recip ? {one} / acc : acc;\n\
-             }}\n\n\
-             /* sign(v): -1, 0 or 1; NaN stays NaN. */\n\
-             static inline {r} iandi_sign({r} v) {{\n\
-             \x20   return v != v ? v : ({r})((v > {zero}) - (v < {zero}));\n\
-             }}\n"
-        ),
-        Lang::RustLibm => format!(
-            "/// `x^n` by binary powering (the algorithm of LLVM's `powi` runtime).\n\
-             #[inline]\n\
-             fn iandi_powi(mut x: {r}, mut n: i32) -> {r} {{\n\
-             \x20   let mut acc = {one};\n\
-             \x20   let recip = n < 0;\n\
-             \x20   loop {{\n\
-             \x20       if n & 1 != 0 {{\n\
-             \x20           acc *= x;\n\
-             \x20       }}\n\
-             \x20       n /= 2;\n\
-             \x20       if n == 0 {{\n\
-             \x20           break;\n\
-             \x20       }}\n\
-             \x20       x *= x;\n\
-             \x20   }}\n\
-             \x20   if recip {{\n\
-             \x20       {one} / acc\n\
-             \x20   }} else {{\n\
-             \x20       acc\n\
-             \x20   }}\n\
-             }}\n\n\
-             /// `sign(v)`: -1, 0 or 1; NaN stays NaN.\n\
-             #[inline]\n\
-             fn iandi_sign(v: {r}) -> {r} {{\n\
-             \x20   if v.is_nan() {{\n\
-             \x20       v\n\
-             \x20   }} else {{\n\
-             \x20       ((v > {zero}) as i32 - (v < {zero}) as i32) as {r}\n\
-             \x20   }}\n\
-             }}\n"
-        ),
+/// The helper functions that printed code calls, for the rules it uses
+/// ([`Rule::used_by`]): `static inline` C or plain Rust functions whose bodies
+/// the [`crate::semantics::Text`] machine writes from the one definition of
+/// each rule.
+pub fn helpers(d: Dialect, rules: &[Rule]) -> String {
+    let lang = match d.lang {
+        Lang::C => TextLang::C,
+        Lang::RustLibm => TextLang::Rust,
+    };
+    let literal = |v: f64| d.literal(v);
+    let mut out = String::new();
+    for (i, &r) in rules.iter().enumerate() {
+        if i > 0 {
+            out.push('\n');
+        }
+        out.push_str(&helper_function(r, lang, d.real(), &literal));
     }
+    out
 }
 
 struct Printer<'a> {
@@ -318,7 +276,7 @@ impl Printer<'_> {
                     _ => format!("({numer}) / ({})", d.join(" * ")),
                 }
             }
-            IrExpr::Powi(b, k) => format!("iandi_powi({}, {k})", self.top(b)?),
+            IrExpr::Powi(b, k) => format!("{}({})", Rule::Powi(*k).helper_name(), self.top(b)?),
             IrExpr::Sqrt(b) => format!("{}({})", self.d.math("sqrt"), self.top(b)?),
             IrExpr::Powf(b, x) => {
                 format!("{}({}, {})", self.d.math("pow"), self.top(b)?, self.top(x)?)
@@ -343,10 +301,10 @@ impl Printer<'_> {
             Func::Acos => format!("{}({})", m("acos"), t[0]),
             Func::Tanh => format!("{}({})", m("tanh"), t[0]),
             Func::Atan2 => format!("{}({}, {})", m("atan2"), t[0], t[1]),
-            Func::Min => format!("{}({}, {})", m("fmin"), t[0], t[1]),
-            Func::Max => format!("{}({}, {})", m("fmax"), t[0], t[1]),
-            Func::Sat => format!("{}({}({}, {}), {})", m("fmin"), m("fmax"), t[0], t[1], t[2]),
-            Func::Sign => format!("iandi_sign({})", t[0]),
+            Func::Min => format!("{}({}, {})", Rule::Min.helper_name(), t[0], t[1]),
+            Func::Max => format!("{}({}, {})", Rule::Max.helper_name(), t[0], t[1]),
+            Func::Sat => format!("{}({}, {}, {})", Rule::Sat.helper_name(), t[0], t[1], t[2]),
+            Func::Sign => format!("{}({})", Rule::Sign.helper_name(), t[0]),
             Func::Ite(c) => {
                 let (a, b) = (self.operand(&args[0])?, self.operand(&args[1])?);
                 let c = cmp_text(c);

@@ -6,6 +6,7 @@ use super::cost::{CostFunction, Latency};
 use super::program::{IrExpr, Program};
 use crate::node::{Cmp, Func};
 use crate::num::Num;
+use crate::semantics::{rust_block, Rule};
 use proc_macro2::{Ident, Span, TokenStream};
 use quote::quote;
 use std::cell::RefCell;
@@ -46,8 +47,11 @@ impl Code {
 }
 
 /// Lower an IR program to tokens.
+///
+/// `sign`, `min`, `max` and `sat` are written out as blocks of their rules
+/// (this code names no runtime path); [`lower_program_fma`] calls them.
 pub fn lower_program(p: &Program, sym: &dyn Fn(&str) -> TokenStream) -> Code {
-    lower_with(p, sym, None)
+    lower_in(p, sym, None, None, None)
 }
 
 /// [`lower_program`] with every two-term sum that has a product term
@@ -59,12 +63,16 @@ pub fn lower_program(p: &Program, sym: &dyn Fn(&str) -> TokenStream) -> Code {
 /// (the latency model of [`super::optimize`]) is the fused one, so the
 /// other's multiplication overlaps. The value is the same as
 /// [`lower_program`]'s up to the rounding of the fused operation.
+///
+/// `sign`, `min`, `max` and `sat` call the functions of the same names at the
+/// path `rules` (the runtime's re-export of [`crate::semantics::scalar`]).
 pub fn lower_program_fma(
     p: &Program,
     sym: &dyn Fn(&str) -> TokenStream,
     fma: &TokenStream,
+    rules: &TokenStream,
 ) -> Code {
-    lower_with(p, sym, Some(fma))
+    lower_in(p, sym, Some(fma), Some(rules), None)
 }
 
 /// The same program on lanes: [`lower_program_fma`]'s operations, in the same order
@@ -80,6 +88,7 @@ pub fn lower_program_lanes(
     p: &Program,
     sym: &dyn Fn(&str) -> TokenStream,
     fma: &TokenStream,
+    rules: &TokenStream,
     lanes_fma: &TokenStream,
     lanes: &TokenStream,
 ) -> Code {
@@ -88,22 +97,20 @@ pub fn lower_program_lanes(
         scalar_fma: fma,
         konst: RefCell::new(HashMap::new()),
     };
-    lower_in(p, sym, Some(lanes_fma), Some(&dialect))
-}
-
-fn lower_with(p: &Program, sym: &dyn Fn(&str) -> TokenStream, fma: Option<&TokenStream>) -> Code {
-    lower_in(p, sym, fma, None)
+    lower_in(p, sym, Some(lanes_fma), Some(rules), Some(&dialect))
 }
 
 fn lower_in(
     p: &Program,
     sym: &dyn Fn(&str) -> TokenStream,
     fma: Option<&TokenStream>,
+    rules: Option<&TokenStream>,
     lanes: Option<&LaneDialect>,
 ) -> Code {
     let mut lw = Lower {
         sym,
         fma,
+        rules,
         depth: Vec::new(),
         lat: RefCell::new(HashMap::new()),
         lanes,
@@ -137,6 +144,9 @@ fn lower_in(
 struct Lower<'a> {
     sym: &'a dyn Fn(&str) -> TokenStream,
     fma: Option<&'a TokenStream>,
+    /// The path of the rules' functions (`<runtime>::semantics`); `None`: the
+    /// rules are written out as blocks.
+    rules: Option<&'a TokenStream>,
     depth: Vec<u32>,
     /// The latency of each non-leaf node of the program asked so far, by
     /// address: the program is borrowed for the whole lowering, so addresses
@@ -228,14 +238,18 @@ fn num_tokens(n: Num) -> (TokenStream, bool) {
     }
 }
 
-fn atomic(e: &IrExpr) -> bool {
+/// Whether `e`'s tokens need no parentheses as an operand; `calls`: the rules
+/// (`sign`, `min`, `max`, `sat`) are written as calls, not as blocks.
+fn atomic(e: &IrExpr, calls: bool) -> bool {
     match e {
         IrExpr::Lit(Num::Float(f)) => *f >= 0.0 && f.is_finite() || f.is_nan(),
         IrExpr::Lit(Num::Rat(r)) => !r.is_negative(),
         IrExpr::Sym(_) | IrExpr::Tmp(_) => true,
         IrExpr::Powi(..) | IrExpr::Sqrt(_) | IrExpr::Powf(..) => true,
-        IrExpr::Call(f, _) => !matches!(f, Func::Sign | Func::Sat | Func::Ite(_)),
-        IrExpr::Prod(n, d) => d.is_empty() && n.len() == 1 && atomic(&n[0]),
+        IrExpr::Call(Func::Ite(_), _) => false,
+        IrExpr::Call(Func::Sign | Func::Sat | Func::Min | Func::Max, _) => calls,
+        IrExpr::Call(..) => true,
+        IrExpr::Prod(n, d) => d.is_empty() && n.len() == 1 && atomic(&n[0], calls),
         _ => false,
     }
 }
@@ -259,7 +273,7 @@ impl Lower<'_> {
     /// Tokens for an operand position: parenthesised unless atomic.
     fn operand(&self, e: &IrExpr) -> TokenStream {
         let t = self.top(e);
-        if atomic(e) || self.fuses(e) {
+        if atomic(e, self.rules.is_some() || self.lanes.is_some()) || self.fuses(e) {
             t
         } else {
             quote!((#t))
@@ -274,6 +288,7 @@ impl Lower<'_> {
                 let scalar = Lower {
                     sym: self.sym,
                     fma: self.fma.map(|_| d.scalar_fma),
+                    rules: self.rules,
                     depth: Vec::new(),
                     lat: RefCell::new(HashMap::new()),
                     lanes: None,
@@ -389,15 +404,48 @@ impl Lower<'_> {
         }
     }
 
-    /// A function call: an `f64` method on the first argument, or for `sign` and
-    /// `ite` an `if` expression.
+    /// A rule of [`crate::semantics`] on `args`: a call through the caller's
+    /// path (`<runtime>::semantics::sat(v, lo, hi)`), or without one the rule
+    /// written out as a block by the [`crate::semantics::Text`] machine.
+    fn rule(&self, r: Rule, args: &[TokenStream]) -> TokenStream {
+        match self.rules {
+            Some(path) => {
+                let f = Ident::new(
+                    match r {
+                        Rule::Sign => "sign",
+                        Rule::Min => "min",
+                        Rule::Max => "max",
+                        Rule::Sat => "sat",
+                        Rule::Powi(_) => "powi",
+                    },
+                    Span::call_site(),
+                );
+                quote!(#path::#f(#(#args),*))
+            }
+            None => {
+                let texts: Vec<String> = args.iter().map(|a| a.to_string()).collect();
+                let lit = |v: f64| f64_lit(v).to_string();
+                lit_tokens(&rust_block(r, &texts, &lit))
+            }
+        }
+    }
+
+    /// A function call: an `f64` method on the first argument, a rule of
+    /// [`crate::semantics`], or for `ite` an `if` expression.
     fn call_tokens(&self, f: Func, args: &[IrExpr]) -> TokenStream {
         // `t`: top-level tokens (method arguments); `a`: receiver position
+        let calls = self.rules.is_some() || self.lanes.is_some();
         let t: Vec<TokenStream> = args.iter().map(|x| self.top(x)).collect();
         let a: Vec<TokenStream> = args
             .iter()
             .zip(&t)
-            .map(|(x, tx)| if atomic(x) { tx.clone() } else { quote!((#tx)) })
+            .map(|(x, tx)| {
+                if atomic(x, calls) {
+                    tx.clone()
+                } else {
+                    quote!((#tx))
+                }
+            })
             .collect();
         if self.lanes.is_some() {
             // the lane methods of the same meaning (every lane computed, then selected)
@@ -409,6 +457,14 @@ impl Lower<'_> {
                 Func::Sat => {
                     let (v, lo, hi) = (&a[0], &t[1], &t[2]);
                     return quote!(#v.sat(#lo, #hi));
+                }
+                Func::Min => {
+                    let (p, q) = (&a[0], &t[1]);
+                    return quote!(#p.min(#q));
+                }
+                Func::Max => {
+                    let (p, q) = (&a[0], &t[1]);
+                    return quote!(#p.max(#q));
                 }
                 Func::Ite(c) => {
                     let m = Ident::new(
@@ -442,38 +498,14 @@ impl Lower<'_> {
                 let (x, m) = (&a[0], Ident::new(f.name(), Span::call_site()));
                 quote!(#x.#m())
             }
-            Func::Sign => {
-                let v = &a[0];
-                // Branchless: two compares and a subtraction (LLVM emits
-                // compare-and-mask, no jump to mispredict); the NaN test
-                // becomes a select.
-                quote!(if #v.is_nan() { #v } else { ((#v > 0.0_f64) as i32 - (#v < 0.0_f64) as i32) as f64 })
-            }
             Func::Atan2 => {
                 let (y, x) = (&a[0], &t[1]);
                 quote!(#y.atan2(#x))
             }
-            Func::Min => {
-                let (p, q) = (&a[0], &t[1]);
-                quote!(#p.min(#q))
-            }
-            Func::Max => {
-                let (p, q) = (&a[0], &t[1]);
-                quote!(#p.max(#q))
-            }
-            Func::Sat => {
-                // NaN propagates (a NaN law must not become the lower bound, as
-                // `v.max(lo).min(hi)` alone would make it); `f64::clamp` is not
-                // used because it panics for `lo > hi` or NaN bounds.
-                let (lo, hi) = (&t[1], &t[2]);
-                if atomic(&args[0]) {
-                    let v = &a[0];
-                    quote!(if #v.is_nan() { #v } else { #v.max(#lo).min(#hi) })
-                } else {
-                    let v = &t[0];
-                    quote!({ let __sat: f64 = #v; if __sat.is_nan() { __sat } else { __sat.max(#lo).min(#hi) } })
-                }
-            }
+            Func::Sign => self.rule(Rule::Sign, &t),
+            Func::Min => self.rule(Rule::Min, &t),
+            Func::Max => self.rule(Rule::Max, &t),
+            Func::Sat => self.rule(Rule::Sat, &t),
             Func::Ite(c) => {
                 let c = cmp_tokens(c);
                 let (x, y, th, el) = (&a[0], &a[1], &t[2], &t[3]);

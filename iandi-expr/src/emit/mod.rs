@@ -22,15 +22,12 @@
 //!   otherwise; negative exponents become a division (`y / x.powi(2)`,
 //!   `1.0_f64 / x.sqrt()`).
 //! * Functions call `f64` methods: `sin() cos() tan() atan() asin() acos()
-//!   tanh() exp() ln() abs()`, `y.atan2(x)`, `a.min(b)`, `a.max(b)`;
-//!   `sat(v, lo, hi)` is `if v.is_nan() { v } else { v.max(lo).min(hi) }`
-//!   (a NaN law stays NaN instead of becoming `lo`; `v` is bound once in a
-//!   block when it is not atomic; never `f64::clamp`, which panics for
-//!   `lo > hi` or NaN bounds); `sign(v)` is branchless,
-//!   `if v.is_nan() { v } else { ((v > 0.0) as i32 - (v < 0.0) as i32) as f64 }`
-//!   (0 at ±0 — `+0.0` also for `-0.0`, where the interpreter keeps `-0.0`,
-//!   an equal value; NaN stays NaN so a NaN state is never masked, the test
-//!   compiles to a select, not a jump); `ite` is an `if`/`else` expression.
+//!   tanh() exp() ln() abs()`, `y.atan2(x)`; `sign`, `min`, `max` and `sat`
+//!   are the rules of [`crate::semantics`] (NaN, ±0 and `lo > hi` defined
+//!   there once): calls through the caller's path in [`lower_program_fma`]
+//!   (`::iandi_runtime::semantics::sat(v, lo, hi)`), the rule written out as
+//!   a block of selects in [`lower_program`]; `ite` is an `if`/`else`
+//!   expression.
 //! * Before lowering to tokens, [`emit_block`] runs [`optimize`] (common
 //!   factors out of sums, monomials cancelled into sums, negation into sums,
 //!   latency-ordered pairwise sums and products, a quotient `a / d` found in
@@ -85,15 +82,16 @@ pub fn emit_block(cx: &Ctx, outputs: &[Id], sym: &dyn Fn(&str) -> TokenStream) -
 }
 
 /// [`emit_block`] with fused multiply-adds through the function at the path
-/// `fma` (see [`lower_program_fma`]).
+/// `fma` and the rules called at the path `rules` (see [`lower_program_fma`]).
 pub fn emit_block_fma(
     cx: &Ctx,
     outputs: &[Id],
     sym: &dyn Fn(&str) -> TokenStream,
     fma: &TokenStream,
+    rules: &TokenStream,
 ) -> Code {
     let p = optimize(&program(cx, outputs));
-    lower_program_fma(&p, sym, fma)
+    lower_program_fma(&p, sym, fma, rules)
 }
 
 /// [`emit_block`] with symbol definitions (see [`program_with`]).
