@@ -97,3 +97,110 @@ fn recordings_and_figures_write_atomically() {
     assert_eq!(files(&dir), ["busy.png", "rec.csv", "sine.png", "sine.svg"]);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A symbolic link is followed: the file it names is replaced, in its own
+/// directory, and the link stays a link (a dangling one gets its file).
+#[cfg(unix)]
+#[test]
+fn a_symlink_is_written_through_and_kept() {
+    let dir = scratch("link");
+    std::fs::create_dir(dir.join("data")).unwrap();
+    let file = dir.join("data/run.csv");
+    std::fs::write(&file, "old\n").unwrap();
+    let link = dir.join("latest.csv");
+    std::os::unix::fs::symlink("data/run.csv", &link).unwrap();
+    write_atomic(&link, |w| w.write_all(b"new\n")).unwrap();
+    assert!(std::fs::symlink_metadata(&link)
+        .unwrap()
+        .file_type()
+        .is_symlink());
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "new\n");
+    assert_eq!(files(&dir), ["data", "latest.csv"]);
+    assert_eq!(files(&dir.join("data")), ["run.csv"]);
+    // A link to a link to a file not yet there.
+    let dangling = dir.join("next.csv");
+    std::os::unix::fs::symlink("latest2.csv", &dangling).unwrap();
+    std::os::unix::fs::symlink(dir.join("data/next.csv"), dir.join("latest2.csv")).unwrap();
+    write_atomic(&dangling, |w| w.write_all(b"fresh")).unwrap();
+    assert_eq!(
+        std::fs::read_to_string(dir.join("data/next.csv")).unwrap(),
+        "fresh"
+    );
+    assert!(std::fs::symlink_metadata(&dangling)
+        .unwrap()
+        .file_type()
+        .is_symlink());
+    // A loop of links is an error, and creates nothing.
+    std::os::unix::fs::symlink("loop_b", dir.join("loop_a")).unwrap();
+    std::os::unix::fs::symlink("loop_a", dir.join("loop_b")).unwrap();
+    let e = write_atomic(dir.join("loop_a"), |w| w.write_all(b"x")).unwrap_err();
+    assert!(e.to_string().contains("levels of symbolic links"), "{e}");
+    assert_eq!(
+        files(&dir),
+        [
+            "data",
+            "latest.csv",
+            "latest2.csv",
+            "loop_a",
+            "loop_b",
+            "next.csv"
+        ]
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A device reached through a link is written to, not replaced; `/dev/full`'s
+/// ENOSPC is the error, and `/dev/null` takes anything.
+#[cfg(unix)]
+#[test]
+fn a_device_is_written_to_and_its_error_returned() {
+    if !Path::new("/dev/full").exists() || !Path::new("/dev/null").exists() {
+        eprintln!("skipped: no /dev/full or /dev/null on this system");
+        return;
+    }
+    let dir = scratch("dev");
+    let full = dir.join("full.csv");
+    std::os::unix::fs::symlink("/dev/full", &full).unwrap();
+    let e = write_atomic(&full, |w| w.write_all(b"a,b\n1,2\n")).unwrap_err();
+    assert_eq!(e.raw_os_error(), Some(28), "{e}"); // ENOSPC
+    let null = dir.join("null.csv");
+    std::os::unix::fs::symlink("/dev/null", &null).unwrap();
+    write_atomic(&null, |w| w.write_all(&[b'x'; 100_000])).unwrap();
+    for l in [&full, &null] {
+        assert!(std::fs::symlink_metadata(l)
+            .unwrap()
+            .file_type()
+            .is_symlink());
+    }
+    assert_eq!(files(&dir), ["full.csv", "null.csv"]);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A FIFO is written to (its reader gets the content), not replaced.
+#[cfg(unix)]
+#[test]
+fn a_fifo_is_written_to() {
+    let dir = scratch("fifo");
+    let fifo = dir.join("pipe.csv");
+    match std::process::Command::new("mkfifo").arg(&fifo).status() {
+        Ok(s) if s.success() => {}
+        other => {
+            eprintln!("skipped: mkfifo is not available here ({other:?})");
+            return;
+        }
+    }
+    let reader = {
+        let fifo = fifo.clone();
+        std::thread::spawn(move || std::fs::read_to_string(fifo).unwrap())
+    };
+    write_atomic(&fifo, |w| w.write_all(b"t,x\n0,1\n")).unwrap();
+    // Checked before the join: a replaced FIFO would leave the reader waiting.
+    {
+        use std::os::unix::fs::FileTypeExt;
+        let kind = std::fs::symlink_metadata(&fifo).unwrap().file_type();
+        assert!(kind.is_fifo(), "the FIFO was replaced: {kind:?}");
+    }
+    assert_eq!(reader.join().unwrap(), "t,x\n0,1\n");
+    assert_eq!(files(&dir), ["pipe.csv"]);
+    let _ = std::fs::remove_dir_all(&dir);
+}
