@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use clap::{Args, ValueEnum};
-use iandi_cli::CliError;
+use iandi_cli::{CliError, Stdout};
 use iandi_export::fmu::{write_fmu, Kind};
 use iandi_export::{
     blocks, builtin, builtin_names, c_export, fmu_export, load, select, write_files, ExportError,
@@ -66,12 +66,12 @@ fn err(e: ExportError) -> CliError {
 fn design_text(arg: &str) -> Result<String, CliError> {
     let file_and_struct = arg.rsplit_once(':').filter(|(f, _)| Path::new(f).is_file());
     if Path::new(arg).is_file() {
-        let src = std::fs::read_to_string(arg)
+        let src = iandi_cli::file::read_text(Path::new(arg))
             .map_err(|e| CliError::Io(format!("cannot read {arg}: {e}")))?;
         return select(&blocks(&src).map_err(err)?, None, arg).map_err(err);
     }
     if let Some((file, ty)) = file_and_struct {
-        let src = std::fs::read_to_string(file)
+        let src = iandi_cli::file::read_text(Path::new(file))
             .map_err(|e| CliError::Io(format!("cannot read {file}: {e}")))?;
         return select(&blocks(&src).map_err(err)?, Some(ty), file).map_err(err);
     }
@@ -94,7 +94,7 @@ fn references_note(m: &Model) {
 }
 
 /// Runs `iandi export`.
-pub fn run(a: ExportArgs) -> Result<(), CliError> {
+pub fn run(out: &mut Stdout, a: ExportArgs) -> Result<(), CliError> {
     let model = load(&design_text(&a.design)?).map_err(err)?;
     let precision = match a.precision {
         PrecisionArg::F64 => Precision::F64,
@@ -103,15 +103,15 @@ pub fn run(a: ExportArgs) -> Result<(), CliError> {
     if let Some(dir) = &a.c {
         let c = c_export(&model, precision).map_err(err)?;
         write_files(dir, &c.files()).map_err(err)?;
-        println!(
+        out.line(&format!(
             "wrote {} and {} into {}",
             c.files.header_name,
             c.files.source_name,
             dir.display()
-        );
+        ))?;
         if let Some(d) = &c.deviation {
             for l in d.lines(&model) {
-                println!("{l}");
+                out.line(&l)?;
             }
         }
     }
@@ -122,21 +122,21 @@ pub fn run(a: ExportArgs) -> Result<(), CliError> {
         };
         let s = fmu_export(&model, kind, precision, a.substep).map_err(err)?;
         write_fmu(path, &s, &a.cc).map_err(err)?;
-        println!(
+        out.line(&format!(
             "wrote {} (FMI 2.0 co-simulation, model identifier {})",
             path.display(),
             s.model_identifier
-        );
+        ))?;
         references_note(&model);
     }
     if let Some(dir) = &a.rust_no_std {
         let text = iandi_export::nostd::module(&model, precision).map_err(err)?;
         let name = format!("{}.rs", model.prefix);
         write_files(dir, &[(name.clone(), text)]).map_err(err)?;
-        println!(
+        out.line(&format!(
             "wrote {name} (no_std Rust, libm math) into {}",
             dir.display()
-        );
+        ))?;
     }
     Ok(())
 }

@@ -28,6 +28,55 @@ pub fn is_file(arg: &str) -> bool {
         || arg.contains(std::path::MAIN_SEPARATOR)
 }
 
+/// How long a FIFO given as the design file is waited on for a writer.
+pub const FIFO_WAIT: std::time::Duration = std::time::Duration::from_secs(5);
+
+/// The text of a design file. A FIFO is opened without blocking: it is read
+/// to its end once a writer holds it (`iandi derive <(generate)`), and with no
+/// writer after [`FIFO_WAIT`] it is an i/o error, never a hang.
+pub fn read_text(path: &Path) -> std::io::Result<String> {
+    #[cfg(unix)]
+    {
+        use std::io::Read as _;
+        use std::os::unix::fs::{FileTypeExt as _, OpenOptionsExt as _};
+        if std::fs::metadata(path)?.file_type().is_fifo() {
+            let mut f = std::fs::OpenOptions::new()
+                .read(true)
+                .custom_flags(libc::O_NONBLOCK)
+                .open(path)?;
+            let (mut text, mut chunk) = (Vec::new(), [0u8; 8192]);
+            let deadline = std::time::Instant::now() + FIFO_WAIT;
+            loop {
+                match f.read(&mut chunk) {
+                    // No writer yet (or one that wrote nothing): wait a while for one.
+                    Ok(0) if text.is_empty() && std::time::Instant::now() < deadline => {
+                        std::thread::sleep(std::time::Duration::from_millis(10))
+                    }
+                    Ok(0) if text.is_empty() => {
+                        return Err(std::io::Error::new(
+                            std::io::ErrorKind::TimedOut,
+                            format!(
+                                "a FIFO that no one wrote to within {} s",
+                                FIFO_WAIT.as_secs()
+                            ),
+                        ))
+                    }
+                    Ok(0) => break,
+                    Ok(n) => text.extend_from_slice(&chunk[..n]),
+                    Err(e) if e.kind() == std::io::ErrorKind::WouldBlock => {
+                        std::thread::sleep(std::time::Duration::from_millis(2))
+                    }
+                    Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+                    Err(e) => return Err(e),
+                }
+            }
+            return String::from_utf8(text)
+                .map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidData, e));
+        }
+    }
+    std::fs::read_to_string(path)
+}
+
 /// A design file's text.
 #[derive(Debug, Clone)]
 pub struct SourceFile {
@@ -38,8 +87,7 @@ pub struct SourceFile {
 impl SourceFile {
     /// Reads `path` (exit code 4 when it cannot be read).
     pub fn read(path: &Path) -> Result<SourceFile, CliError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| CliError::Io(format!("{}: {e}", path.display())))?;
+        let text = read_text(path).map_err(|e| CliError::Io(format!("{}: {e}", path.display())))?;
         Ok(SourceFile {
             path: path.to_path_buf(),
             text,

@@ -144,7 +144,7 @@ fn main() -> ExitCode {
             report_raw(&e.render().to_string());
             return ExitCode::from(2);
         }
-        Err(e) => e.exit(), // --help, --version
+        Err(e) => return help(&e), // --help, --version
     };
     // A file-size limit (`ulimit -f`) makes a write fail with an error instead
     // of killing the process, so the atomic writes clean up their temporary files.
@@ -240,12 +240,32 @@ fn main() -> ExitCode {
             only,
             strict,
         } => reproduce(&mut out, &dir, &only, strict),
-        Command::Export(a) => export::run(a),
+        Command::Export(a) => export::run(&mut out, a),
     };
     match result.and_then(|()| out.flush()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             let _ = out.flush();
+            report(&e.to_string());
+            ExitCode::from(e.exit_code())
+        }
+    }
+}
+
+/// `--help` and `--version`: clap's text on standard output (styled on a
+/// terminal), exit 0 — or exit 4 when it cannot be written (`> /dev/full`).
+fn help(e: &clap::Error) -> ExitCode {
+    use std::io::IsTerminal as _;
+    let text = e.render();
+    let text = if std::io::stdout().is_terminal() {
+        text.ansi().to_string()
+    } else {
+        text.to_string()
+    };
+    let mut out = cli::Stdout::new();
+    match out.print(&text).and_then(|()| out.flush()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
             report(&e.to_string());
             ExitCode::from(e.exit_code())
         }
@@ -379,7 +399,7 @@ fn merge(args: &[std::ffi::OsString]) -> ExitCode {
             report_raw(&e.render().to_string());
             return ExitCode::from(2);
         }
-        Err(e) => e.exit(),
+        Err(e) => return help(&e),
     };
     let mut out = cli::Stdout::new();
     let r = cli::table::merge(&m.parts).and_then(|t| {

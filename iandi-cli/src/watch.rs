@@ -2,6 +2,7 @@
 //! time changes (polled; no file-system notification dependency).
 
 use crate::CliError;
+use std::io::Write as _;
 use std::path::Path;
 use std::time::{Duration, SystemTime};
 
@@ -26,7 +27,8 @@ pub fn watch(path: &Path, action: &mut dyn FnMut() -> bool) -> Result<(), CliErr
         let now = mtime(path);
         if now.is_some() && now != seen {
             seen = now;
-            println!("--- {} changed", path.display());
+            // A reader that has gone is not a reason to stop watching.
+            let _ = writeln!(std::io::stdout(), "--- {} changed", path.display());
             if !action() {
                 return Ok(());
             }

@@ -364,6 +364,34 @@ fn a_full_stdout_is_an_io_error() {
     assert!(!err.contains("panicked"), "{err}");
 }
 
+/// `--help` and `--version` that cannot be written are an error too, not a
+/// silent exit 0; a closed pipe stays a quiet success.
+#[cfg(target_os = "linux")]
+#[test]
+fn help_into_a_full_stdout_is_an_io_error() {
+    for args in [
+        &["--help"][..],
+        &["--version"][..],
+        &["sweep", "merge", "--help"][..],
+    ] {
+        let full = std::fs::OpenOptions::new()
+            .write(true)
+            .open("/dev/full")
+            .unwrap();
+        let out = Command::new(env!("CARGO_BIN_EXE_iandi"))
+            .args(args)
+            .stdout(full)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(4), "{args:?}: {err}");
+        assert!(err.contains("standard output"), "{args:?}: {err}");
+        let (code, text, err) = iandi(args);
+        assert_eq!(code, 0, "{args:?}: {err}");
+        assert!(text.contains("iandi"), "{args:?}: {text}");
+    }
+}
+
 /// A figure whose path is taken by a directory is a file error (4), not a failed
 /// simulation (3), and the message is `Display` text, not a `Debug` chain.
 #[test]

@@ -150,3 +150,84 @@ fn an_unknown_design_is_a_usage_error() {
     let (code, _, err) = iandi(&["export", "boost"]);
     assert_eq!(code, 2, "a target is required: {err}");
 }
+
+/// What `export` says on standard output follows the other commands' rule: a
+/// closed pipe is a quiet success, a full device is exit 4 with a message,
+/// never a panic (exit 101).
+#[cfg(target_os = "linux")]
+#[test]
+fn export_reports_on_stdout_without_panicking() {
+    let dir = scratch("stdout");
+    let fmu = dir.join("ex1.fmu");
+    for flag in ["--c", "--rust-no-std", "--fmu"] {
+        let target = if flag == "--fmu" {
+            fmu.clone()
+        } else {
+            dir.join(flag.trim_start_matches('-'))
+        };
+        let target = target.to_str().unwrap();
+        let full = std::fs::OpenOptions::new()
+            .write(true)
+            .open("/dev/full")
+            .unwrap();
+        let out = Command::new(env!("CARGO_BIN_EXE_iandi"))
+            .args(["export", "example1", flag, target])
+            .stdout(full)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(4), "{flag}: {err}");
+        assert!(err.contains("standard output"), "{flag}: {err}");
+        assert!(!err.contains("panicked"), "{flag}: {err}");
+
+        let mut child = Command::new(env!("CARGO_BIN_EXE_iandi"))
+            .args(["export", "example1", flag, target])
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(child.stdout.take());
+        let out = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(0), "{flag}: {err}");
+        assert!(!err.contains("panicked"), "{flag}: {err}");
+    }
+}
+
+/// A C export into a folder where one of its files is a directory fails
+/// before anything is written: the other file keeps its old content and no
+/// temporary folder is left. An FMU written through a symbolic link replaces
+/// the file the link leads to and leaves the link a link.
+#[cfg(unix)]
+#[test]
+fn an_export_fails_whole_and_writes_through_links() {
+    let dir = scratch("whole");
+    let out = dir.join("c");
+    std::fs::create_dir_all(out.join("boost.c")).unwrap();
+    std::fs::write(out.join("boost.h"), "old header").unwrap();
+    let (code, _, err) = iandi(&["export", "boost", "--c", out.to_str().unwrap()]);
+    assert_eq!(code, 4, "{err}");
+    assert!(err.contains("a directory"), "{err}");
+    assert_eq!(
+        std::fs::read_to_string(out.join("boost.h")).unwrap(),
+        "old header"
+    );
+    let mut left: Vec<_> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    left.sort();
+    assert_eq!(left, ["boost.c", "boost.h"], "{left:?}");
+
+    let real = dir.join("real.fmu");
+    std::fs::write(&real, "old").unwrap();
+    let link = dir.join("link.fmu");
+    std::os::unix::fs::symlink(&real, &link).unwrap();
+    let (code, _, err) = iandi(&["export", "example1", "--fmu", link.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    assert!(std::fs::symlink_metadata(&link)
+        .unwrap()
+        .file_type()
+        .is_symlink());
+    assert_eq!(&std::fs::read(&real).unwrap()[..2], b"PK");
+}

@@ -15,7 +15,29 @@ fn io(path: &Path) -> impl Fn(std::io::Error) -> ExportError + '_ {
 /// parents): everything is written into a temporary folder first, inside
 /// `dir` if it exists, else beside it; then the files are renamed into `dir`.
 /// On an error nothing of the export is left in `dir`.
+///
+/// Only regular files are replaced: when one of the names in `dir` is a
+/// directory, a symbolic link, a FIFO or a device, that is an error before
+/// anything is written, so an export never leaves some files new and some old.
 pub fn write_files(dir: &Path, files: &[(String, String)]) -> Result<(), ExportError> {
+    for (name, _) in files {
+        let target = dir.join(name);
+        match std::fs::symlink_metadata(&target) {
+            Ok(m) if !m.file_type().is_file() => {
+                let what = if m.file_type().is_dir() {
+                    "a directory"
+                } else if m.file_type().is_symlink() {
+                    "a symbolic link"
+                } else {
+                    "not a regular file"
+                };
+                return Err(io(&target)(std::io::Error::other(format!(
+                    "{what}: an export replaces regular files only; nothing was written"
+                ))));
+            }
+            _ => {}
+        }
+    }
     let (tmp, fresh) = if dir.is_dir() {
         (
             tempfile::Builder::new()
@@ -56,25 +78,11 @@ pub fn write_files(dir: &Path, files: &[(String, String)]) -> Result<(), ExportE
     Ok(())
 }
 
-/// Writes `bytes` to `path` through a temporary file in the same folder.
+/// Writes `bytes` to `path` as every output of iandi is written
+/// ([`iandi_runtime::io::write_atomic`]): a regular file is replaced through a
+/// temporary file in its folder, a symbolic link is followed, and a device,
+/// FIFO or `/dev/stdout` is written in place (its errors, `ENOSPC` among them,
+/// returned).
 pub fn write_file(path: &Path, bytes: &[u8]) -> Result<(), ExportError> {
-    let parent = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-        _ => std::path::PathBuf::from("."),
-    };
-    let mut tmp = tempfile::Builder::new()
-        .prefix(".iandi-export-")
-        .tempfile_in(&parent)
-        .map_err(io(path))?;
-    std::io::Write::write_all(&mut tmp, bytes).map_err(io(path))?;
-    // An ordinary file's permissions (the temporary file is private).
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        let _ = tmp
-            .as_file()
-            .set_permissions(std::fs::Permissions::from_mode(0o644));
-    }
-    tmp.persist(path).map_err(|e| io(path)(e.error))?;
-    Ok(())
+    iandi_runtime::io::write_atomic(path, |w| std::io::Write::write_all(w, bytes)).map_err(io(path))
 }
