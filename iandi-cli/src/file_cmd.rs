@@ -478,6 +478,8 @@ pub fn sweep(
             seed,
             values: given_text(a),
             shard: to.shard,
+            settings: spec.words(),
+            version: crate::table::VERSION.to_string(),
         };
         crate::table::Table::of_report(meta, &report, first).write(p)?;
         out.line(&format!("wrote {}", p.display()))?;

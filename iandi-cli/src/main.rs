@@ -384,6 +384,8 @@ fn sweep(
             seed,
             values: cli::file_cmd::given_text(given),
             shard: to.shard,
+            settings: "the example's own".to_string(),
+            version: cli::table::VERSION.to_string(),
         };
         cli::table::Table::of_sweep(meta, &result).write(path)?;
         out.line(&format!("wrote {}", cli::shown(path)))?;

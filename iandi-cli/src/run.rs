@@ -348,6 +348,19 @@ pub struct RunSpec {
     pub samples: usize,
 }
 
+impl RunSpec {
+    /// The settings in words, as a sweep table records them.
+    pub fn words(&self) -> String {
+        format!(
+            "t_end={} rtol={:e} method={} samples={}",
+            self.t_end,
+            self.rtol,
+            self.method.name(),
+            self.samples
+        )
+    }
+}
+
 /// `--method`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum MethodName {
@@ -357,6 +370,15 @@ pub enum MethodName {
 }
 
 impl MethodName {
+    /// The name `--method` takes.
+    pub fn name(self) -> &'static str {
+        match self {
+            MethodName::Dopri5 => "dopri5",
+            MethodName::Tsit5 => "tsit5",
+            MethodName::Rk4 => "rk4",
+        }
+    }
+
     /// Parses `dopri5|tsit5|rk4`.
     pub fn parse(s: &str) -> Result<MethodName, CliError> {
         match s.to_ascii_lowercase().as_str() {

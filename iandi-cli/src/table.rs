@@ -54,7 +54,15 @@ pub struct Meta {
     pub values: String,
     /// Which slice this table holds.
     pub shard: Shard,
+    /// How each run was integrated (`t_end=2 rtol=1e-8 method=dopri5
+    /// samples=101`); parts must agree on it.
+    pub settings: String,
+    /// The iandi version that ran the sweep; parts must agree on it.
+    pub version: String,
 }
+
+/// The version written into every table ([`Meta::version`]).
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");
 
 /// The per-run table of a sweep (or of one shard of it).
 #[derive(Debug, Clone, PartialEq)]
@@ -71,12 +79,14 @@ pub struct Table {
     pub status: Vec<String>,
 }
 
-const KEYS: [&str; 5] = [
+const KEYS: [&str; 7] = [
     "iandi.design",
     "iandi.runs",
     "iandi.seed",
     "iandi.values",
     "iandi.shard",
+    "iandi.settings",
+    "iandi.version",
 ];
 
 fn pq(path: &Path, e: parquet::errors::ParquetError) -> CliError {
@@ -158,6 +168,8 @@ impl Table {
             m.seed.to_string(),
             m.values.clone(),
             m.shard.to_string(),
+            m.settings.clone(),
+            m.version.clone(),
         ];
         let kv = KEYS
             .iter()
@@ -237,6 +249,8 @@ impl Table {
             seed: number(KEYS[2])?,
             values: get(KEYS[3])?,
             shard: shard(&get(KEYS[4])?).map_err(|e| not_ours(&e))?,
+            settings: get(KEYS[5])?,
+            version: get(KEYS[6])?,
         };
         let names: Vec<String> = fm
             .schema_descr()
@@ -310,6 +324,12 @@ pub fn merge(parts: &[PathBuf]) -> Result<Table, CliError> {
         }
         if m.values != f.values {
             return Err(differs("values", &f.values, &m.values));
+        }
+        if m.settings != f.settings {
+            return Err(differs("settings", &f.settings, &m.settings));
+        }
+        if m.version != f.version {
+            return Err(differs("iandi version", &f.version, &m.version));
         }
         if t.columns != first.columns {
             return Err(differs(

@@ -176,6 +176,17 @@ fn shards_of_a_design_file_sweep_merge_and_a_lost_shard_reruns_alone() {
     let (code, _, err) = merge(&[refs[0], refs[1], &other, refs[3]], &out);
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("not parts of one sweep"), "{err}");
+    // a part integrated to another final time: same runs, other numbers
+    let longer = d.join("longer.parquet");
+    let mut a = base.to_vec();
+    a[11] = "3";
+    a.extend(["--shard", "2/4", "--parquet", longer.to_str().unwrap()]);
+    assert_eq!(iandi(&a).0, 0);
+    let (code, _, err) = merge(&[refs[0], refs[1], &longer, refs[3]], &out);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("settings t_end=2 "), "{err}");
+    assert!(err.contains("t_end=3 "), "{err}");
+    assert!(!out.exists());
 
     // the lost shard rerun alone completes the set
     std::fs::remove_file(&parts[2]).unwrap();
