@@ -165,13 +165,21 @@ impl SourceFile {
     }
 
     /// rustc-like rendering of `(byte range, message)` errors against the file.
+    /// A message `note: …` right after an error is a secondary label of that
+    /// error (rustc's `note`), not an error of its own, and is not counted.
     pub fn render(&self, errors: &[(std::ops::Range<usize>, String)]) -> String {
         let name = self.path.display().to_string();
         let file = SimpleFile::new(name.as_str(), self.text.as_str());
         let config = codespan_reporting::term::Config::default();
-        let mut out = String::new();
+        let mut diagnostics: Vec<(Diagnostic<()>, String)> = Vec::new();
         for (range, msg) in errors {
             let range = clamp(range.clone(), &self.text);
+            if let (Some(note), Some((d, _))) = (msg.strip_prefix("note: "), diagnostics.last_mut())
+            {
+                d.labels
+                    .push(Label::secondary((), range).with_message(format!("note: {note}")));
+                continue;
+            }
             let (head, hint) = split_hint(msg);
             let mut d = Diagnostic::error()
                 .with_message(head.clone())
@@ -179,14 +187,18 @@ impl SourceFile {
             if let Some(h) = hint {
                 d = d.with_notes(vec![format!("help: {h}")]);
             }
-            match codespan_reporting::term::emit_into_string(&config, &file, &d) {
+            diagnostics.push((d, head));
+        }
+        let mut out = String::new();
+        for (d, head) in &diagnostics {
+            match codespan_reporting::term::emit_into_string(&config, &file, d) {
                 Ok(s) => out.push_str(&s),
                 Err(_) => {
                     let _ = writeln!(out, "error: {head}\n --> {name}");
                 }
             }
         }
-        let n = errors.len();
+        let n = diagnostics.len();
         let _ = write!(out, "{n} error{} in {name}", if n == 1 { "" } else { "s" });
         out
     }

@@ -436,3 +436,72 @@ fn the_watch_diff_says_which_laws_changed() {
     assert!(d.iter().any(|l| l.starts_with("+ ")), "{d:?}");
     assert!(diff(&with_output, &old).iter().any(|l| l.starts_with("- ")));
 }
+
+/// A FIFO as the design file: read to its end when someone writes it, and an
+/// i/o error (exit 4) rather than a hang when no one does.
+#[cfg(unix)]
+#[test]
+fn a_fifo_design_file_is_read_or_refused_never_a_hang() {
+    let dir = scratch("fifo");
+    let fifo = dir.join("ex1.iandi");
+    let made = Command::new("mkfifo").arg(&fifo).status().expect("mkfifo");
+    assert!(made.success());
+    let path = fifo.to_str().unwrap().to_string();
+
+    // A writer blocked in open() before iandi starts: the body arrives whole.
+    let writer = {
+        let fifo = fifo.clone();
+        std::thread::spawn(move || std::fs::write(&fifo, EXAMPLE1_BODY).expect("write FIFO"))
+    };
+    std::thread::sleep(std::time::Duration::from_millis(200));
+    let (code, out, err) = iandi(&["derive", &path]);
+    writer.join().unwrap();
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("theta"), "{out}");
+
+    // No writer: refused after the wait, well inside a generous bound.
+    let started = std::time::Instant::now();
+    let (code, _, err) = iandi(&["derive", &path]);
+    let took = started.elapsed();
+    assert_eq!(code, 4, "{err}");
+    assert!(err.contains("FIFO"), "{err}");
+    assert!(took < std::time::Duration::from_secs(30), "{took:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A note that goes with an error (where the unknown enters the plant) is
+/// shown as a label of that error, never as `error: note: …`, and is not
+/// counted among the errors.
+#[test]
+fn notes_are_labels_of_their_error_not_errors() {
+    let d = scratch("notes");
+    let f = write(
+        &d,
+        "nopot.iandi",
+        "pub struct NoPotential;
+         state x1, x2;
+         input u;
+         unknown theta;
+         gain k = 2.0, gamma = 1.0;
+         plant { der(x1) = x2 + theta * x2; der(x2) = u + theta * x1^2; }
+         beta theta = potential(theta, gamma);
+         control u = -k * x2 - x1 - est(theta) * x1^2;",
+    );
+    let (code, _, err) = iandi(&["derive", &f]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("no β has ∂β/∂y = ΓFᵀ"), "{err}");
+    assert!(
+        err.contains("note: `theta` enters the equation of `x1` here"),
+        "{err}"
+    );
+    assert!(!err.contains("error: note"), "{err}");
+    let heads = err
+        .lines()
+        .filter(|l| l.starts_with("error") || l.starts_with("iandi: error"))
+        .count();
+    assert!(
+        err.contains(&format!("{heads} error")),
+        "{heads} heads:\n{err}"
+    );
+    assert_eq!(heads, 1, "{err}");
+}
