@@ -12,7 +12,8 @@ use iandi_expr::Id;
 pub struct Param {
     /// The name in the design.
     pub name: String,
-    /// The field name in C and Rust (the name, `_` appended to a C keyword).
+    /// The field name in C and Rust (the name, `_` appended where C reserves it:
+    /// [`c_reserved`]).
     pub field: String,
     /// `known`, `gain` or `nominal`.
     pub role: &'static str,
@@ -59,7 +60,8 @@ pub struct Model {
     pub closed: Program,
 }
 
-const C_KEYWORDS: [&str; 37] = [
+/// C's keywords (C99 to C23).
+const C_KEYWORDS: [&str; 53] = [
     "auto",
     "break",
     "case",
@@ -97,7 +99,93 @@ const C_KEYWORDS: [&str; 37] = [
     "_Bool",
     "_Complex",
     "_Imaginary",
+    "_Alignas",
+    "_Alignof",
+    "_Atomic",
+    "_Generic",
+    "_Noreturn",
+    "_Static_assert",
+    "_Thread_local",
+    "alignas",
+    "alignof",
+    "bool",
+    "constexpr",
+    "false",
+    "nullptr",
+    "static_assert",
+    "thread_local",
+    "true",
 ];
+
+/// Object-like macros a C program that includes the export may see: from
+/// `<math.h>`, `<errno.h>`, `<stdlib.h>`, `<stddef.h>`, `<stdio.h>`,
+/// `<complex.h>`, `<stdbool.h>`, and gcc's GNU-mode `linux`/`unix`. A struct
+/// field so named would be replaced by the preprocessor (`double NAN;`).
+const C_MACROS: [&str; 24] = [
+    "NAN",
+    "INFINITY",
+    "HUGE_VAL",
+    "HUGE_VALF",
+    "HUGE_VALL",
+    "errno",
+    "math_errhandling",
+    "MATH_ERRNO",
+    "MATH_ERREXCEPT",
+    "NULL",
+    "EXIT_SUCCESS",
+    "EXIT_FAILURE",
+    "RAND_MAX",
+    "MB_CUR_MAX",
+    "EOF",
+    "BUFSIZ",
+    "I",
+    "complex",
+    "imaginary",
+    "noreturn",
+    "linux",
+    "unix",
+    "i386",
+    "typeof",
+];
+
+/// Whether a name cannot be a C identifier of ours: a keyword, a standard
+/// macro, or a name the C standard reserves for the implementation
+/// (`_X…`, `__…`) or for future `<errno.h>`/`<math.h>` macros (`E…` with a
+/// digit or capital next, `FP_…`, `M_…` as POSIX's constants, `MATH_…`).
+pub fn c_reserved(name: &str) -> bool {
+    let b = name.as_bytes();
+    let capital_or_digit = |i: usize| {
+        b.get(i)
+            .is_some_and(|c| c.is_ascii_uppercase() || c.is_ascii_digit())
+    };
+    C_KEYWORDS.contains(&name)
+        || C_MACROS.contains(&name)
+        || (b.first() == Some(&b'_') && (b.get(1) == Some(&b'_') || capital_or_digit(1)))
+        || (b.first() == Some(&b'E') && capital_or_digit(1))
+        || ["FP_", "M_", "MATH_"].iter().any(|p| name.starts_with(p))
+}
+
+/// The C and Rust field of each parameter: its name, or with `_` appended
+/// (repeatedly, until it is free) where C reserves the name.
+fn fields(names: &[&str]) -> Vec<String> {
+    let mut taken: std::collections::BTreeSet<String> =
+        names.iter().map(|n| n.to_string()).collect();
+    names
+        .iter()
+        .map(|n| {
+            if !c_reserved(n) {
+                return n.to_string();
+            }
+            let mut f = format!("{n}_");
+            // `NAN_` is no macro: one `_` clears every rule; more only to stay unique.
+            while taken.contains(&f) {
+                f.push('_');
+            }
+            taken.insert(f.clone());
+            f
+        })
+        .collect()
+}
 
 /// `WingRock` → `wing_rock`.
 pub fn snake(name: &str) -> String {
@@ -137,16 +225,14 @@ impl Model {
     /// The model of a derivation; `name` is the design's struct name.
     pub fn new(name: &str, x: &Derived) -> Model {
         let nm = &x.names;
+        let names: Vec<&str> = x.parameters.iter().map(|p| p.name.as_str()).collect();
         let params = x
             .parameters
             .iter()
-            .map(|p| Param {
+            .zip(fields(&names))
+            .map(|(p, field)| Param {
                 name: p.name.clone(),
-                field: if C_KEYWORDS.contains(&p.name.as_str()) {
-                    format!("{}_", p.name)
-                } else {
-                    p.name.clone()
-                },
+                field,
                 role: match p.role {
                     Role::Known => "known",
                     Role::Gain => "gain",

@@ -325,3 +325,73 @@ fn the_export_is_deterministic() {
         assert_eq!(a, b, "{name}");
     }
 }
+
+/// Parameters named as C keywords, `<math.h>`/`<errno.h>`/`<complex.h>`
+/// macros, reserved identifiers or gcc's GNU-mode `linux` get fields of their
+/// own, the export compiles under the strict flags and under `-std=gnu99`
+/// with those headers included first, and computes with the right values.
+#[test]
+fn parameters_named_as_c_macros_export_c_that_gcc_accepts() {
+    if !have_gcc("c::parameters_named_as_c_macros_export_c_that_gcc_accepts") {
+        return;
+    }
+    let names = [
+        "NAN", "NAN_", "INFINITY", "HUGE_VAL", "M_PI", "errno", "EDOM", "FP_NAN", "linux", "unix",
+        "I", "NULL", "bool", "complex", "EOF",
+    ];
+    let gains: Vec<String> = names
+        .iter()
+        .enumerate()
+        .map(|(i, n)| format!("{n} = {}.0", i + 1))
+        .collect();
+    let body = format!(
+        "pub struct Reserved;\nstate x;\ninput u;\nunknown theta;\ngain {};\n\
+         plant {{ der(x) = theta * x^2 + u; }}\nbeta theta = NAN * x^3 / 3;\n\
+         control u = -({}) * x - est(theta) * x^2;\n",
+        gains.join(", "),
+        names.join(" + ")
+    );
+    let m = iandi_export::load(&body).expect("the design derives");
+    let fields: Vec<(&str, &str)> = m
+        .params
+        .iter()
+        .map(|p| (p.name.as_str(), p.field.as_str()))
+        .collect();
+    for (name, field) in [
+        ("NAN", "NAN__"),
+        ("NAN_", "NAN_"),
+        ("M_PI", "M_PI_"),
+        ("errno", "errno_"),
+        ("EDOM", "EDOM_"),
+        ("linux", "linux_"),
+        ("I", "I_"),
+        ("bool", "bool_"),
+    ] {
+        assert!(fields.contains(&(name, field)), "{name}: {fields:?}");
+    }
+    let dir = scratch("c-reserved-names");
+    let export = c_export(&m, Precision::F64).expect("export");
+    let mut files = export.files();
+    files.push((
+        "driver.c".into(),
+        format!(
+            "#include <errno.h>\n#include <complex.h>\n#include <stdbool.h>\n#include <stdlib.h>\n{}",
+            driver(&m)
+        ),
+    ));
+    write_files(&dir, &files).expect("write");
+    let sources = [format!("{}.c", m.prefix), "driver.c".to_string()];
+    let sources: Vec<&str> = sources.iter().map(String::as_str).collect();
+    // y, θ̂, u, x, θ
+    let (x, th) = (0.5, 0.25);
+    let input = format!("{x} {th} 0.1 {x} 1.0\n");
+    let total: f64 = (1..=names.len()).map(|i| i as f64).sum();
+    let est = th + x * x * x / 3.0;
+    for std in ["-std=c99", "-std=gnu99"] {
+        let exe = gcc(&dir, &sources, "driver", &[std]);
+        let rows = run_rows(&exe, &input);
+        assert!(agree(rows[0][0], est), "{std}: est {}", rows[0][0]);
+        let u = -total * x - est * x * x;
+        assert!(agree(rows[0][1], u), "{std}: u {} against {u}", rows[0][1]);
+    }
+}
