@@ -283,8 +283,10 @@ impl Ctx {
                 let mut rest = Vec::new();
                 for (b, e) in factors {
                     if e.is_integer() {
+                        // sign(b^e) = sign(b)^|e| for b != 0; the magnitude keeps
+                        // b = 0 finite (sign(1/b) is never 1/sign(b) = inf).
                         let sb = self.sign(b);
-                        parts.push(self.pow_rat(sb, e));
+                        parts.push(self.pow_rat(sb, e.abs()));
                     } else {
                         rest.push((b, e));
                     }

@@ -157,6 +157,8 @@ fn abs_and_sign_canonical_forms() {
         abs(y - x)    => abs(x - y)
         sign(0)       => 0
         sign(-1/2)    => -1
+        sign(1/x)     => sign(x)         // not 1/sign(x): finite at x = 0
+        sign(x^-3*y)  => sign(x)*sign(y)
     ",
     );
 }
