@@ -62,7 +62,7 @@ pub fn module(m: &Model, precision: Precision) -> Result<String, ExportError> {
     }
     let _ = writeln!(
         o,
-        "#![allow(unused_variables, unused_parens, clippy::all)]\n"
+        "#![allow(non_snake_case, unused_variables, unused_parens, clippy::all)]\n"
     );
     for (n, v) in [
         ("N_STATE", s.n),

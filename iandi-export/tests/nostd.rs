@@ -24,7 +24,9 @@ fn boost_and_wing_rock_build_in_a_no_std_crate_and_equal_the_generated_rust() {
         format!("[package]\nname = \"iandi-nostd-check\"\nversion = \"0.0.0\"\nedition = \"2021\"\npublish = false\n\n[dependencies]\nlibm = \"{libm_version}\"\n\n[workspace]\n"),
     )
     .unwrap();
-    let mut lib = String::from("#![no_std]\n#![forbid(unsafe_code)]\n");
+    // Warnings are errors: a user's `-D warnings` build must take the module as is
+    // (no helper that the design never calls).
+    let mut lib = String::from("#![no_std]\n#![forbid(unsafe_code)]\n#![deny(warnings)]\n");
     for name in DESIGNS {
         let m = model(name);
         std::fs::write(
