@@ -79,16 +79,21 @@ impl V<'_> {
     /// A name that is not declared: the error, with a suggestion.
     fn unknown_name(&mut self, n: &str, sp: Sp) {
         let cands: Vec<&str> = self.kinds.keys().map(|s| s.as_str()).collect();
-        let hint = match closest(n, cands.into_iter()) {
-            Some(c) => format!("; did you mean `{c}`?"),
-            None => String::new(),
-        };
-        let fhint = if Builtin::from_name(n).is_some() {
-            format!("; `{n}` is a function: call it as `{n}(..)`")
+        let close = closest(n, cands.into_iter());
+        let hint = if Builtin::from_name(n).is_some() {
+            let mean = close.map_or(String::new(), |c| format!("; did you mean `{c}`?"));
+            format!("{mean}; `{n}` is a function: call it as `{n}(..)`")
         } else {
-            String::new()
+            // A new name is as likely as a misspelt one: say how to declare it.
+            let declare = format!(
+                "declare it, e.g. `gain {n} = 1.0;` (or as `known`, `unknown`, `state`, `input`)"
+            );
+            match close {
+                Some(c) => format!("; did you mean `{c}`? Or {declare}"),
+                None => format!("; help: {declare}"),
+            }
         };
-        self.err(sp, format!("cannot find `{n}` in this design{hint}{fhint}"));
+        self.err(sp, format!("cannot find `{n}` in this design{hint}"));
     }
 
     /// A `let` or manifold used in an expression: its shape; its reads (shifted
