@@ -49,12 +49,19 @@ fn example1_and_wing_rock_have_a_rank_one_negative_semidefinite_a() {
                 Some(RankOne::Symbolic {
                     pivot: 0,
                     pivot_text: p,
+                    proof,
                 }),
         }) = definiteness(&x.structure)
         else {
             panic!("{name}: {:?}", x.structure);
         };
         assert_eq!(p, pivot_text, "{name}");
+        // the pivot's sign is shown (-gamma < 0; -gamma*x^4 <= 0 for a 1x1 A):
+        // the verdict is symbolic, and says so
+        assert!(proof.is_some(), "{name}");
+        let text = x.structure.to_string();
+        assert!(text.contains("negative semidefinite (symbolic)"), "{text}");
+        assert!(!text.contains("(numerically"), "{text}");
         assert_eq!(sampling.points, 32, "{name}");
         assert_eq!(sampling.region, REGION);
         assert!(
@@ -359,5 +366,27 @@ fn verdicts_name_no_placeholder_symbols() {
     for (name, _) in common::PAPER {
         let s = paper(name).structure.to_string();
         assert!(!s.contains("-c v v^T"), "{name}: {s}");
+    }
+}
+
+/// β = γ∫(x+1)^n dx gives A = −γ(x+1)^{2n}, ≤ 0 everywhere: the verdict is
+/// the sign rules' proof, not the samples (which, expanded, said "not
+/// negative semidefinite everywhere" for n = 10…200).
+#[test]
+fn a_power_regressor_is_negative_semidefinite_by_its_signs() {
+    for n in [10, 100] {
+        let src = format!(
+            "pub struct Power; state x; input u; unknown theta; gain k = 1.0, gamma = 1.0;
+             plant {{ der(x) = theta * (x + 1)^{n} + u; }}
+             beta theta = gamma * integrate((x + 1)^{n}, x);
+             control u = -k * x - est(theta) * (x + 1)^{n};"
+        );
+        let d = design(&src).unwrap_or_else(|e| panic!("{n}: {e:?}"));
+        let text = d.structure.to_string();
+        assert!(
+            text.contains("negative semidefinite (symbolic)"),
+            "{n}: {text}"
+        );
+        assert!(text.contains("<= 0"), "{n}: {text}");
     }
 }

@@ -4,7 +4,11 @@
 //! Supported (after expansion, term by term, times factors free of `v`):
 //! `v^n` (rational `n > -1`), `|v| * v^n` and `sign(v) * v^n` (integer
 //! `n >= 0`), `|v|`, `sign(v)`, and `sin`, `cos`, `exp` of an affine argument
-//! `a*v + b` (`a` free of `v`, nonzero). Anything else is
+//! `a*v + b` (`a` free of `v`, nonzero). A power `(a*v + b)^n` of an affine
+//! form (rational `n` other than 1 and −1) times factors free of `v` is
+//! integrated before any expansion and stays factored,
+//! `((a*v + b)^(n+1) − b^(n+1)) / (a*(n+1))`: exact, as large as its input,
+//! and free of the cancellation of the expanded monomials. Anything else is
 //! `Err(NotIntegrable { term })` naming the offending term — never a wrong
 //! answer.
 //!
@@ -28,9 +32,21 @@ impl Ctx {
                 })
             }
         };
-        let ex = self.expand(e);
+        // A power of an affine form keeps its factored antiderivative: its
+        // expansion into monomials grows with the exponent (and multiplies
+        // with every other power in the term) and cancels catastrophically
+        // where the form is small.
+        let mut out = Vec::new();
+        let mut rest = Vec::new();
+        for t in self.summands(e) {
+            match self.integrate_affine_power(t, v) {
+                Some(r) => out.push(r),
+                None => rest.push(t),
+            }
+        }
+        let rest = self.add(&rest);
+        let ex = self.expand(rest);
         let terms = self.summands(ex);
-        let mut out = Vec::with_capacity(terms.len());
         for t in terms {
             match self.integrate_term(t, v) {
                 Some(r) => out.push(r),
@@ -44,6 +60,47 @@ impl Ctx {
         }
         let r = self.add(&out);
         Ok(self.simplify(r))
+    }
+
+    /// `∫_0^v k·(a v + b)^n dv = k·((a v + b)^(n+1) − b^(n+1)) / (a (n+1))` for a
+    /// term `k·(a v + b)^n`: `k` and `a ≠ 0` free of `v`, the base a sum, `n` a
+    /// rational other than 1 and −1 (a convergent integral: `b` is not the
+    /// number 0 when `n < −1`). `None` for any other term.
+    fn integrate_affine_power(&mut self, t: Id, v: Id) -> Option<Id> {
+        let (c, unit) = self.split_coeff(t);
+        let mut free = vec![self.num(c)];
+        let mut found = None;
+        for (b, e) in self.factors_of(unit) {
+            if !self.depends_on(b, v) {
+                free.push(self.pow_rat(b, e));
+            } else if found.is_none() && matches!(self.node(b), Node::Add { .. }) {
+                found = Some((b, e));
+            } else {
+                return None;
+            }
+        }
+        let (base, n) = found?;
+        let n1 = n.checked_add(Rational::ONE)?;
+        if n.is_one() || n1.is_zero() || self.degree(base, v) != Some(1) {
+            return None;
+        }
+        let a = self.coeff(base, v, 1);
+        let a = self.simplify(a);
+        if self.is_zero(a) || self.depends_on(a, v) {
+            return None;
+        }
+        let b = self.coeff(base, v, 0);
+        let b = self.simplify(b);
+        if n1.is_negative() && self.is_zero(b) {
+            return None;
+        }
+        let at_v = self.pow_rat(base, n1);
+        let at_0 = self.pow_rat(b, n1);
+        let diff = self.sub(at_v, at_0);
+        let scaled = self.scale(Num::ONE.div(Num::Rat(n1)), diff);
+        let k = self.mul(&free);
+        let r = self.mul(&[k, scaled]);
+        self.div(r, a).ok()
     }
 
     fn integrate_term(&mut self, t: Id, v: Id) -> Option<Id> {

@@ -213,6 +213,146 @@ impl Ctx {
         r
     }
 
+    /// An upper bound, saturating at `cap`, of the terms [`expand`](Self::expand)
+    /// writes for `e` or for any subexpression it expands on the way (the
+    /// arguments of functions, bases, exponents): a sum has at most the terms
+    /// of its parts, a product the product of its factors', `(k terms)^n` at
+    /// most `C(n + k − 1, k − 1)`. Cheap (one walk of the DAG): a caller asks
+    /// it before an expansion that is only worth trying when small.
+    pub fn expansion_bound(&self, e: Id, cap: usize) -> usize {
+        let mut memo = FxMap::default();
+        let (terms, work) = self.expansion_bound_memo(e, cap, &mut memo);
+        terms.max(work)
+    }
+
+    /// (terms of the expansion, largest expansion on the way), each ≤ `cap`.
+    fn expansion_bound_memo(
+        &self,
+        e: Id,
+        cap: usize,
+        memo: &mut FxMap<Id, (usize, usize)>,
+    ) -> (usize, usize) {
+        if let Some(&r) = memo.get(&e) {
+            return r;
+        }
+        let r = match self.node(e) {
+            Node::Num(_) | Node::Sym(_) => (1, 1),
+            Node::Add { terms, .. } => {
+                let (mut n, mut w) = (1usize, 0usize);
+                for &(t, _) in terms {
+                    let (tn, tw) = self.expansion_bound_memo(t, cap, memo);
+                    n = n.saturating_add(tn).min(cap);
+                    w = w.max(tw);
+                }
+                (n, w.max(n))
+            }
+            Node::Mul { factors, .. } => {
+                let (mut n, mut w) = (1usize, 0usize);
+                for &(b, ex) in factors {
+                    let (bn, bw) = self.expansion_bound_memo(b, cap, memo);
+                    let f = match ex.as_integer() {
+                        Some(k) if k > 0 && bn > 1 => multinomial_bound(k as u64, bn as u64, cap),
+                        _ => 1,
+                    };
+                    n = n.saturating_mul(f).min(cap);
+                    w = w.max(bw).max(n);
+                }
+                (n, w)
+            }
+            Node::Pow { base, exp } => {
+                let (_, bw) = self.expansion_bound_memo(*base, cap, memo);
+                let (_, xw) = self.expansion_bound_memo(*exp, cap, memo);
+                (1, bw.max(xw))
+            }
+            Node::Func { args, .. } => {
+                let w = args
+                    .iter()
+                    .map(|&a| self.expansion_bound_memo(a, cap, memo).1)
+                    .max()
+                    .unwrap_or(1);
+                (1, w)
+            }
+        };
+        memo.insert(e, r);
+        r
+    }
+
+    /// [`expand`](Self::expand) only where it separates `vars`: products and
+    /// positive integer powers are distributed over the sums that depend on
+    /// a symbol of `vars`, and a subexpression free of them stays whole,
+    /// however large its expansion would be (`(x + 1)^100 * z` stays one
+    /// term). The summands of the result are monomials in `vars` times
+    /// coefficients free of them (or terms where a symbol of `vars` sits in a
+    /// base that is no polynomial in it): what reading off a polynomial in
+    /// `vars` needs, without the cost and the cancellation of expanding the
+    /// coefficients.
+    pub fn expand_in(&mut self, e: Id, vars: &[Id]) -> Id {
+        let mut memo = FxMap::default();
+        self.expand_in_memo(e, vars, &mut memo)
+    }
+
+    fn reads_any(&self, e: Id, vars: &[Id]) -> bool {
+        vars.iter().any(|&v| self.depends_on(e, v))
+    }
+
+    fn expand_in_memo(&mut self, e: Id, vars: &[Id], memo: &mut FxMap<Id, Id>) -> Id {
+        if !self.reads_any(e, vars) {
+            return e;
+        }
+        if let Some(&r) = memo.get(&e) {
+            return r;
+        }
+        let r = match self.node(e).clone() {
+            Node::Num(_) | Node::Sym(_) => e,
+            Node::Add { .. } => {
+                let kids = self.children(e);
+                let new: Vec<Id> = kids
+                    .iter()
+                    .map(|&k| self.expand_in_memo(k, vars, memo))
+                    .collect();
+                self.rebuild(e, &new)
+            }
+            Node::Mul { coeff, factors } => {
+                let mut acc = vec![self.num(coeff)];
+                for (b, ex) in factors {
+                    let be = self.expand_in_memo(b, vars, memo);
+                    let reads = self.reads_any(be, vars);
+                    let is_sum = reads && matches!(self.node(be), Node::Add { .. });
+                    match ex.as_integer() {
+                        Some(n) if n > 0 && is_sum => {
+                            let parts = self.summands(be);
+                            for _ in 0..n {
+                                acc = self.distribute(&acc, &parts);
+                                acc = self.collect_like_terms(&acc);
+                            }
+                        }
+                        _ => {
+                            let p = self.pow_rat(be, ex);
+                            let parts = if reads { self.summands(p) } else { vec![p] };
+                            acc = self.distribute(&acc, &parts);
+                            acc = self.collect_like_terms(&acc);
+                        }
+                    }
+                }
+                self.add(&acc)
+            }
+            Node::Pow { base, exp } => {
+                let b = self.expand_in_memo(base, vars, memo);
+                let x = self.expand_in_memo(exp, vars, memo);
+                self.pow(b, x)
+            }
+            Node::Func { func, args } => {
+                let new: Vec<Id> = args
+                    .iter()
+                    .map(|&a| self.expand_in_memo(a, vars, memo))
+                    .collect();
+                self.apply(func, &new)
+            }
+        };
+        memo.insert(e, r);
+        r
+    }
+
     /// Merge the like terms of a list of summands (`x + 2x -> 3x`): keeps the
     /// partial products of [`expand`](Self::expand) at the size of the result,
     /// so `(x + 1)^n` costs O(n^2) products instead of 2^n.
@@ -439,4 +579,23 @@ impl Ctx {
         memo.insert(e, r);
         r
     }
+}
+
+/// `C(n + k − 1, k − 1)`, the monomials of `(k terms)^n`, saturating at `cap`.
+fn multinomial_bound(n: u64, k: u64, cap: usize) -> usize {
+    let cap = cap as u64;
+    // C(n + k − 1, m) with m = min(n, k − 1), built up one factor at a time:
+    // every partial product is itself a binomial coefficient, so exact.
+    let m = n.min(k - 1);
+    let mut c: u64 = 1;
+    for i in 1..=m {
+        c = match c.checked_mul(n + k - i) {
+            Some(v) => v / i,
+            None => return cap as usize,
+        };
+        if c >= cap {
+            return cap as usize;
+        }
+    }
+    c.min(cap) as usize
 }

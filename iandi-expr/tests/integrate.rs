@@ -47,7 +47,7 @@ fn polynomials_and_free_factors() {
         in_x,
         "
         3*x^2 + 2*x + 1 => x + x^2 + x^3
-        a*(x + b)^2     => a*b*x^2 + a*b^2*x + a*x^3/3
+        a*(x + b)^2     => -a*(b^3/3 - (b + x)^3/3)  // a power of an affine form stays factored
         sqrt(x)         => 2*x^(3/2)/3
         1/sqrt(x)       => 2*sqrt(x)  // convergent at 0: n > -1
         sin(y)          => x*sin(y)
@@ -144,4 +144,51 @@ fn out_of_class_terms_are_errors_naming_the_term() {
         cx.integrate(e, s),
         Err(ExprError::NotASymbol { .. })
     ));
+}
+
+/// `∫_0^x (x + 1)^n dx` stays `((x + 1)^(n+1) − 1)/(n+1)`: exact where the
+/// expanded monomials cancel (n = 40 at x = −2 was −2.0 for −2/41; n = 200
+/// at x = −0.5 was −1.8e16), as small as its input (n = 1000 was 1.7 GB),
+/// and a free factor, a scale and a shift of the form are kept.
+#[test]
+fn powers_of_affine_forms_keep_their_factored_antiderivative() {
+    let mut cx = Ctx::new();
+    let x = cx.sym("x");
+    for (n, at, exact) in [
+        (40, -2.0, -2.0 / 41.0),
+        (200, -0.5, (0.5f64.powi(201) - 1.0) / 201.0),
+        (200, -2.0, -2.0 / 201.0),
+        (1000, -1.5, ((-0.5f64).powi(1001) - 1.0) / 1001.0),
+    ] {
+        let e = cx.parse(&format!("(x + 1)^{n}")).unwrap();
+        let i = cx.integrate(e, x).unwrap();
+        let text = cx.to_text(i);
+        assert!(text.len() < 40, "n = {n}: {text}");
+        let v = cx
+            .eval(i, &|s| (s == "x").then_some(at))
+            .expect("evaluates");
+        assert!(
+            (v - exact).abs() <= 1e-14 * exact.abs(),
+            "n = {n} at x = {at}: {v} against {exact}"
+        );
+    }
+    assert_rows(
+        in_x,
+        "
+        (x + 1)^3        => (x + 1)^4/4 - 1/4
+        k*(2*x - 3)^5    => k*((2*x - 3)^6/6 - 243/2)/2
+        (y + x)^(1/2)    => 2*(x + y)^(3/2)/3 - 2*y^(3/2)/3
+        (x + 1)^-3       => -1/(2*(x + 1)^2) + 1/2
+        (x + 1)^2*sin(y) => ((x + 1)^3/3 - 1/3)*sin(y)
+    ",
+    );
+    // the product of two such powers in the issue's design: one term each way
+    let e = cx.parse("theta*(x+1)^100*(y+1)^100").unwrap();
+    let i = cx.integrate(e, x).unwrap();
+    assert!(cx.to_text(i).len() < 80, "{}", cx.to_text(i));
+    // x^-1 of a shifted form, and a form that vanishes at 0 with n < -1,
+    // are out of the class: no wrong answer
+    for src in ["1/(x + 1)", "(2*x)^-2"] {
+        assert!(integ(&mut cx, src, "x").is_err(), "{src}");
+    }
 }

@@ -196,8 +196,8 @@ impl Eng<'_> {
         }
     }
 
-    /// `A[i][j]`: the coefficient of z_j in the expanded ż_i, or why ż is not
-    /// linear in z.
+    /// `A[i][j]`: the coefficient of z_j in ż_i expanded in z, or why ż is
+    /// not linear in z.
     ///
     /// One pass over the summands of each expanded ż_i buckets them by their
     /// power of each z_j: the same degrees and coefficients as
@@ -212,8 +212,10 @@ impl Eng<'_> {
         let mut z_in: std::collections::HashMap<Id, Vec<usize>> = Default::default();
         let mut a = Vec::with_capacity(zdot.len());
         for (i, zd) in zdot.iter().enumerate() {
-            let e = self.cx.expand(*zd);
-            let ex = self.cx.expand(e);
+            // Expanded in z only: a coefficient free of z stays as derived
+            // (-gamma*(x + 1)^20, not 21 monomials that cancel where x + 1 is
+            // small and hide its sign).
+            let ex = self.cx.expand_in(*zd, &z_ids);
             let terms = self.cx.summands(ex);
             // Per z_j: not a polynomial (negative, fractional power, inside a
             // base), the degree, and the summands of degree one.
@@ -674,7 +676,27 @@ impl Eng<'_> {
                 rank_one = false;
             }
         }
-        if valid == 0 {
+        // A symbolic rank one with a pivot of a shown sign is a proof, which
+        // outranks the samples (their rounding can make a large A look
+        // indefinite, and they may miss where A is positive).
+        let symbolic = if rank_one {
+            self.rank_one_symbolic(a).map(|k| {
+                let proof = match self.sign(a[k][k]) {
+                    Some(Sign::Neg) => Some(PivotSign::Negative),
+                    Some(s) if a.len() == 1 && s.nonpositive() => Some(PivotSign::NonPositive),
+                    _ => None,
+                };
+                RankOne::Symbolic {
+                    pivot: k,
+                    pivot_text: self.cx.to_text(a[k][k]),
+                    proof,
+                }
+            })
+        } else {
+            None
+        };
+        let proven = matches!(symbolic, Some(RankOne::Symbolic { proof: Some(_), .. }));
+        if valid == 0 && !proven {
             return Definiteness::NotChecked;
         }
         let sampling = Sampled {
@@ -682,19 +704,13 @@ impl Eng<'_> {
             seed: STRUCTURE_SEED,
             points: valid,
         };
-        if !nsd {
+        if !nsd && !proven {
             return Definiteness::Indefinite {
                 sampling,
                 eigenvalues: bounds,
             };
         }
-        let rank_one = rank_one.then(|| match self.rank_one_symbolic(a) {
-            Some(k) => RankOne::Symbolic {
-                pivot: k,
-                pivot_text: self.cx.to_text(a[k][k]),
-            },
-            None => RankOne::Sampled,
-        });
+        let rank_one = rank_one.then(|| symbolic.unwrap_or(RankOne::Sampled));
         Definiteness::NegativeSemidefinite {
             sampling,
             eigenvalues: bounds,

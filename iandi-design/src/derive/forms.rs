@@ -27,12 +27,21 @@ pub fn shortest(cx: &mut Ctx, e: Id) -> Id {
     shortest_len(cx, e).0
 }
 
+/// The most terms (an upper bound, [`Ctx::expansion_bound`]) an expansion
+/// tried as a shorter readable form may have.
+pub const EXPANSION_BUDGET: usize = 4096;
+
 /// [`shortest`] and the length of its text (each form's length is computed once).
 fn shortest_len(cx: &mut Ctx, e: Id) -> (Id, usize) {
     let e = cx.simplify(e);
+    let le = cx.text_len(e);
+    // The expanded form is a candidate only; one of more terms than this
+    // (`(x + 1)^1000`, `(x + 1)^100 (y + 1)^100`) is not tried at all.
+    if cx.expansion_bound(e, EXPANSION_BUDGET) >= EXPANSION_BUDGET {
+        return (e, le);
+    }
     let x = cx.expand(e);
     let x = cx.simplify(x);
-    let le = cx.text_len(e);
     if x == e {
         return (e, le);
     }
@@ -87,6 +96,10 @@ fn readable_substituted(cx: &mut Ctx, memo: &mut FormMemo, e: Id, atoms: &[LetAt
     }
     let n = cands.len();
     for k in 0..n {
+        // trig_simplify expands: past the budget it is not tried either
+        if cx.expansion_bound(cands[k].0, EXPANSION_BUDGET) >= EXPANSION_BUDGET {
+            continue;
+        }
         let t = cx.trig_simplify(cands[k].0);
         let len = if t == cands[k].0 {
             cands[k].1

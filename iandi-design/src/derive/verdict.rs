@@ -206,10 +206,26 @@ pub struct EigenBounds {
 #[derive(Clone, Debug, PartialEq)]
 pub enum RankOne {
     /// `A[i][j] A[k][k] = A[i][k] A[k][j]` simplifies for the pivot `k`;
-    /// `pivot_text` is `A[k][k]`.
-    Symbolic { pivot: usize, pivot_text: String },
+    /// `pivot_text` is `A[k][k]`; `proof`: what the sign rules show of the
+    /// pivot, when that makes A negative semidefinite symbolically.
+    Symbolic {
+        pivot: usize,
+        pivot_text: String,
+        proof: Option<PivotSign>,
+    },
     /// Only the eigenvalues say so.
     Sampled,
+}
+
+/// The sign of a rank-one A's pivot that the sign rules show (gains, known
+/// constants and nominals of the signs of their defaults): A = a aᵀ / A[k][k]
+/// is then negative semidefinite wherever it is defined, whatever the samples.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PivotSign {
+    /// A[k][k] < 0.
+    Negative,
+    /// A[k][k] ≤ 0, which suffices for a 1×1 A.
+    NonPositive,
 }
 
 impl Invariance {
@@ -338,6 +354,24 @@ impl fmt::Display for Definiteness {
         match self {
             Definiteness::NotChecked => Ok(()),
             Definiteness::NegativeSemidefinite {
+                rank_one:
+                    Some(RankOne::Symbolic {
+                        pivot: k,
+                        pivot_text,
+                        proof: Some(sign),
+                    }),
+                ..
+            } => {
+                let rel = match sign {
+                    PivotSign::Negative => "<",
+                    PivotSign::NonPositive => "<=",
+                };
+                write!(
+                    f,
+                    "; negative semidefinite (symbolic): rank one, A = A[:,{k}] A[{k},:] / A[{k}][{k}] with A[{k}][{k}] = {pivot_text} {rel} 0 (by the signs of its factors, constants of the signs of their defaults)"
+                )
+            }
+            Definiteness::NegativeSemidefinite {
                 sampling, rank_one, ..
             } => {
                 write!(
@@ -363,6 +397,7 @@ impl fmt::Display for RankOne {
             RankOne::Symbolic {
                 pivot: k,
                 pivot_text,
+                ..
             } => write!(
                 f,
                 "; rank one (symbolic): A = A[:,{k}] A[{k},:] / A[{k}][{k}] with A[{k}][{k}] = {pivot_text} (a negative semidefinite outer product of column {k} of A with itself)"
