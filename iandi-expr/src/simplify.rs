@@ -173,27 +173,7 @@ impl Ctx {
                 self.rebuild(e, &new)
             }
             Node::Mul { coeff, factors } => {
-                let mut acc = vec![self.num(coeff)];
-                for (b, ex) in factors {
-                    let be = self.expand(b);
-                    let is_sum = matches!(self.node(be), Node::Add { .. });
-                    match ex.as_integer() {
-                        Some(n) if n > 0 && is_sum => {
-                            let parts = self.summands(be);
-                            for _ in 0..n {
-                                acc = self.distribute(&acc, &parts);
-                                acc = self.collect_like_terms(&acc);
-                            }
-                        }
-                        _ => {
-                            let p = self.pow_rat(be, ex);
-                            let parts = self.summands(p);
-                            acc = self.distribute(&acc, &parts);
-                            acc = self.collect_like_terms(&acc);
-                        }
-                    }
-                }
-                self.add(&acc)
+                self.distribute_product(coeff, &factors, &mut |cx, b| (cx.expand(b), true))
             }
             Node::Pow { base, exp } => {
                 let b = self.expand(base);
@@ -313,28 +293,10 @@ impl Ctx {
                 self.rebuild(e, &new)
             }
             Node::Mul { coeff, factors } => {
-                let mut acc = vec![self.num(coeff)];
-                for (b, ex) in factors {
-                    let be = self.expand_in_memo(b, vars, memo);
-                    let reads = self.reads_any(be, vars);
-                    let is_sum = reads && matches!(self.node(be), Node::Add { .. });
-                    match ex.as_integer() {
-                        Some(n) if n > 0 && is_sum => {
-                            let parts = self.summands(be);
-                            for _ in 0..n {
-                                acc = self.distribute(&acc, &parts);
-                                acc = self.collect_like_terms(&acc);
-                            }
-                        }
-                        _ => {
-                            let p = self.pow_rat(be, ex);
-                            let parts = if reads { self.summands(p) } else { vec![p] };
-                            acc = self.distribute(&acc, &parts);
-                            acc = self.collect_like_terms(&acc);
-                        }
-                    }
-                }
-                self.add(&acc)
+                self.distribute_product(coeff, &factors, &mut |cx, b| {
+                    let be = cx.expand_in_memo(b, vars, memo);
+                    (be, cx.reads_any(be, vars))
+                })
             }
             Node::Pow { base, exp } => {
                 let b = self.expand_in_memo(base, vars, memo);
@@ -351,6 +313,40 @@ impl Ctx {
         };
         memo.insert(e, r);
         r
+    }
+
+    /// `coeff · Π bᵢ^eᵢ` distributed: `base` gives each factor's base
+    /// expanded and whether its sums may be split (a sum raised to a positive
+    /// integer power is multiplied out; another power's summands are split
+    /// only then), like terms merged after every step. The one product rule of
+    /// [`expand`](Self::expand) and [`expand_in`](Self::expand_in).
+    fn distribute_product(
+        &mut self,
+        coeff: Num,
+        factors: &[(Id, Rational)],
+        base: &mut dyn FnMut(&mut Self, Id) -> (Id, bool),
+    ) -> Id {
+        let mut acc = vec![self.num(coeff)];
+        for &(b, ex) in factors {
+            let (be, open) = base(self, b);
+            let is_sum = open && matches!(self.node(be), Node::Add { .. });
+            match ex.as_integer() {
+                Some(n) if n > 0 && is_sum => {
+                    let parts = self.summands(be);
+                    for _ in 0..n {
+                        acc = self.distribute(&acc, &parts);
+                        acc = self.collect_like_terms(&acc);
+                    }
+                }
+                _ => {
+                    let p = self.pow_rat(be, ex);
+                    let parts = if open { self.summands(p) } else { vec![p] };
+                    acc = self.distribute(&acc, &parts);
+                    acc = self.collect_like_terms(&acc);
+                }
+            }
+        }
+        self.add(&acc)
     }
 
     /// Merge the like terms of a list of summands (`x + 2x -> 3x`): keeps the
