@@ -51,6 +51,7 @@ fn example1_and_wing_rock_have_a_rank_one_negative_semidefinite_a() {
                     pivot_text: p,
                     proof,
                 }),
+            not_finite: 0,
         }) = definiteness(&x.structure)
         else {
             panic!("{name}: {:?}", x.structure);
@@ -389,4 +390,31 @@ fn a_power_regressor_is_negative_semidefinite_by_its_signs() {
         );
         assert!(text.contains("<= 0"), "{n}: {text}");
     }
+}
+
+/// A = -gamma*x^x is finite only for x > 0 (and at negative integers; it is
+/// +gamma at x = -1): the sampled verdict says at how many points it could
+/// not look, instead of a plain "negative semidefinite".
+#[test]
+fn a_sampled_verdict_says_where_a_was_not_finite() {
+    let d = design(
+        "pub struct SelfPower; state x; input u; unknown theta; gain k = 1.0, gamma = 1.0;
+         plant { der(x) = theta * x^x + u; }
+         beta theta = gamma * x;
+         control u = -k * x - est(theta) * x^x;",
+    )
+    .unwrap_or_else(|e| panic!("{:?}", e.iter().map(|e| e.to_string()).collect::<Vec<_>>()));
+    let s = d.structure.to_string();
+    assert!(s.contains("-gamma*x^x"), "{s}");
+    assert!(s.contains("negative semidefinite (numerically"), "{s}");
+    assert!(s.contains("but A is not finite at the other"), "{s}");
+    let Some(Definiteness::NegativeSemidefinite {
+        not_finite,
+        sampling,
+        ..
+    }) = definiteness(&d.structure)
+    else {
+        panic!("{s}");
+    };
+    assert!(*not_finite > 0 && sampling.points + not_finite == 32, "{s}");
 }

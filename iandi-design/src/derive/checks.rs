@@ -715,6 +715,7 @@ impl Eng<'_> {
             sampling,
             eigenvalues: bounds,
             rank_one,
+            not_finite: envs.len() - valid,
         }
     }
 

@@ -187,6 +187,9 @@ pub enum Definiteness {
         sampling: Sampled,
         eigenvalues: EigenBounds,
         rank_one: Option<RankOne>,
+        /// Sampled points where A was not finite (`x^x` at x < 0): the
+        /// samples say nothing there.
+        not_finite: usize,
     },
     /// Some eigenvalue is positive at some point.
     Indefinite {
@@ -372,13 +375,22 @@ impl fmt::Display for Definiteness {
                 )
             }
             Definiteness::NegativeSemidefinite {
-                sampling, rank_one, ..
+                sampling,
+                rank_one,
+                not_finite,
+                ..
             } => {
                 write!(
                     f,
                     "; negative semidefinite (numerically, eigenvalues at {} points: {})",
                     sampling.points, sampling.region
                 )?;
+                if *not_finite > 0 {
+                    write!(
+                        f,
+                        " but A is not finite at the other {not_finite} sampled points, where nothing is shown"
+                    )?;
+                }
                 match rank_one {
                     Some(r) => write!(f, "{r}"),
                     None => Ok(()),
