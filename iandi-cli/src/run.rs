@@ -248,44 +248,51 @@ impl Plan {
             }
         }
 
-        let missing = |flag: &str, names: Vec<&str>| -> Result<(), CliError> {
-            if names.is_empty() {
-                Ok(())
-            } else {
-                Err(CliError::Usage(format!(
+        // Every missing value at once, each flag with an example.
+        let missing = |flag: &str, names: Vec<&str>| -> Option<String> {
+            (!names.is_empty()).then(|| {
+                format!(
                     "missing {flag}: {} (e.g. --{flag} {}=…)",
                     names.join(", "),
                     names[0]
-                )))
-            }
+                )
+            })
         };
-        missing(
-            "set",
-            m.params
-                .iter()
-                .zip(&params)
-                .filter(|(_, v)| v.is_none())
-                .map(|(p, _)| p.name.as_str())
-                .collect(),
-        )?;
-        missing(
-            "theta",
-            m.unknowns
-                .iter()
-                .filter(|(_, i)| theta[*i].is_none())
-                .map(|(n, _)| n.as_str())
-                .collect(),
-        )?;
-        missing(
-            "x0",
-            m.channels
-                .states
-                .iter()
-                .zip(&x0)
-                .filter(|(_, v)| v.is_none())
-                .map(|(n, _)| n.as_str())
-                .collect(),
-        )?;
+        let all_missing: Vec<String> = [
+            missing(
+                "set",
+                m.params
+                    .iter()
+                    .zip(&params)
+                    .filter(|(_, v)| v.is_none())
+                    .map(|(p, _)| p.name.as_str())
+                    .collect(),
+            ),
+            missing(
+                "theta",
+                m.unknowns
+                    .iter()
+                    .filter(|(_, i)| theta[*i].is_none())
+                    .map(|(n, _)| n.as_str())
+                    .collect(),
+            ),
+            missing(
+                "x0",
+                m.channels
+                    .states
+                    .iter()
+                    .zip(&x0)
+                    .filter(|(_, v)| v.is_none())
+                    .map(|(n, _)| n.as_str())
+                    .collect(),
+            ),
+        ]
+        .into_iter()
+        .flatten()
+        .collect();
+        if !all_missing.is_empty() {
+            return Err(CliError::Usage(all_missing.join("; ")));
+        }
         let fixed0 = |v: Option<Value>| v.unwrap_or(Value::Fixed(0.0));
         Ok(Plan {
             params: params.into_iter().map(fixed0).collect(),

@@ -505,3 +505,13 @@ fn notes_are_labels_of_their_error_not_errors() {
     );
     assert_eq!(heads, 1, "{err}");
 }
+
+/// Every missing value is named in one message: the unknowns and the
+/// initial states together (before, only the first flag's were).
+#[test]
+fn all_missing_values_are_listed_at_once() {
+    let (code, _, err) = iandi(&["simulate", WING_ROCK, "--x0", "x1=0.4"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("missing theta: "), "{err}");
+    assert!(err.contains("missing x0: x2, x3"), "{err}");
+}
