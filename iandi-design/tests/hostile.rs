@@ -250,6 +250,12 @@ fn non_finite_constants_are_errors_naming_the_term() {
         ("(-8)^(1/3) * x", "write `-(8^(1/3))`"),
         ("x / (1 - 1)", "division by zero"),
         ("x^(1/0)", "division by zero"),
+        // folds to 0 only after lowering (found by the grammar fuzzer: a law
+        // held inf*theta)
+        (
+            "(0 * x)^-2 * x",
+            "division by zero: `0` to a negative power",
+        ),
     ] {
         expect_error(design("", law), 16, needle);
     }

@@ -283,7 +283,30 @@ impl Eng<'_> {
         }
     }
 
+    /// `a op b`, or an error at `sp` when the result holds a non-finite
+    /// constant: constants that overflow `f64` only once folded (through a
+    /// `let`, `((h + 1)^37)^2` with `h = 6^30`) are refused like the literal
+    /// ones the validator refuses, never folded into a law as `inf`.
     pub(super) fn binop(&mut self, op: BinOp, a: Val, b: Val, sp: Sp, bexpr: &Expr) -> Option<Val> {
+        let v = self.binop_folded(op, a, b, sp, bexpr)?;
+        let non_finite = match &v {
+            Val::S(x) => vec![*x],
+            Val::V(xs) => xs.clone(),
+            Val::M(rows) => rows.iter().flatten().copied().collect(),
+        }
+        .into_iter()
+        .find_map(|x| self.cx.as_f64(x).filter(|c| !c.is_finite()));
+        if let Some(c) = non_finite {
+            self.err(
+                sp,
+                format!("this expression folds to the constant {c}: its constants overflow f64"),
+            );
+            return None;
+        }
+        Some(v)
+    }
+
+    fn binop_folded(&mut self, op: BinOp, a: Val, b: Val, sp: Sp, bexpr: &Expr) -> Option<Val> {
         match op {
             BinOp::Add => self.zip2(a, b, sp, &|cx, x, y| cx.add(&[x, y])),
             BinOp::Sub => self.zip2(a, b, sp, &|cx, x, y| cx.sub(x, y)),
@@ -343,6 +366,12 @@ impl Eng<'_> {
                     self.err(sp, "`^` needs scalars");
                     return None;
                 };
+                // 0^-n is 1/0: the same error as a division by zero, never an
+                // inf folded into a law
+                if self.cx.is_zero(x) && self.cx.as_f64(y).is_some_and(|v| v < 0.0) {
+                    self.err(sp, "division by zero: `0` to a negative power");
+                    return None;
+                }
                 Some(Val::S(power(&mut self.cx, x, y)))
             }
         }
