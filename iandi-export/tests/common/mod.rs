@@ -2,6 +2,8 @@
 //! Rust side by side), gcc, scratch folders, the C driver.
 #![allow(dead_code)]
 
+pub mod grammar;
+
 use iandi_export::{builtin, load, Model};
 use iandi_runtime::{Design, State};
 use std::path::{Path, PathBuf};
