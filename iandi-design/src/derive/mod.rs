@@ -26,7 +26,7 @@
 use crate::ast::*;
 use crate::naming::{elem_name, ref_level_name};
 use crate::validate::{Kind, Resolved};
-use iandi_expr::{Cmp, Ctx, Id, Node};
+use iandi_expr::{Cmp, Ctx, Id};
 use std::collections::BTreeMap;
 
 mod checks;
@@ -270,13 +270,21 @@ pub fn derive_with(d: &Design, c: &Resolved, threads: usize) -> Result<Derived, 
         Some(derived) if e.errors.is_empty() => {
             // The last guard: no law holds a constant that overflowed f64
             // (an expansion's coefficients, a power of a folded `let`).
-            for l in &derived.laws {
-                if let Some(c) = non_finite_constant(&derived.cx, l.id) {
+            // One walk over the record's DAG; the laws one by one only to
+            // name the one that holds it.
+            let roots: Vec<Id> = derived.laws.iter().map(|l| l.id).collect();
+            let bad = derived.cx.non_finite(&roots).is_some();
+            for l in derived.laws.iter().filter(|_| bad) {
+                if let Some(n) = derived.cx.non_finite(&[l.id]) {
+                    let mut at = derived.cx.to_text(n);
+                    if at.chars().count() > 120 {
+                        at = at.chars().take(117).collect::<String>() + "...";
+                    }
                     return Err(vec![syn::Error::new(
                         proc_macro2::Span::call_site(),
                         format!(
-                            "the law `{}` holds the constant {c}: its constants (or the coefficients of an expansion) overflow f64; write it with smaller powers, or as a power of an affine form, which stays factored",
-                            l.name
+                            "the law `{}` holds a constant that is not finite (in `{}`): its constants (or the coefficients of an expansion) overflow f64; write it with smaller powers, or as a power of an affine form, which stays factored",
+                            l.name, at
                         ),
                     )]);
                 }
@@ -293,41 +301,6 @@ pub fn derive_with(d: &Design, c: &Resolved, threads: usize) -> Result<Derived, 
             Err(e.errors)
         }
     }
-}
-
-/// A non-finite numeric constant anywhere in `e` (each shared node once).
-fn non_finite_constant(cx: &Ctx, e: Id) -> Option<f64> {
-    let mut seen = std::collections::HashSet::new();
-    let mut stack = vec![e];
-    let bad = |n: &iandi_expr::Num| Some(n.to_f64()).filter(|v| !v.is_finite());
-    while let Some(id) = stack.pop() {
-        if !seen.insert(id) {
-            continue;
-        }
-        match cx.node(id) {
-            Node::Num(n) => {
-                if let Some(v) = bad(n) {
-                    return Some(v);
-                }
-            }
-            Node::Sym(_) => {}
-            Node::Add { constant, terms } => {
-                if let Some(v) = bad(constant).or_else(|| terms.iter().find_map(|(_, c)| bad(c))) {
-                    return Some(v);
-                }
-                stack.extend(terms.iter().map(|(t, _)| *t));
-            }
-            Node::Mul { coeff, factors } => {
-                if let Some(v) = bad(coeff) {
-                    return Some(v);
-                }
-                stack.extend(factors.iter().map(|(b, _)| *b));
-            }
-            Node::Pow { base, exp } => stack.extend([*base, *exp]),
-            Node::Func { args, .. } => stack.extend(args.iter().copied()),
-        }
-    }
-    None
 }
 
 impl<'a> Eng<'a> {
